@@ -1,0 +1,2 @@
+roadwork_add_plugin(roadwork_examples SOURCES example_nodes.cpp)
+target_include_directories(roadwork_examples PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

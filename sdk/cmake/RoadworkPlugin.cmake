@@ -1,0 +1,20 @@
+# roadwork_add_plugin(<name> SOURCES <src>... [LIBRARIES <lib>...])
+#
+# Builds a plugin library: a shared module exporting only `roadwork_plugin_entry`, linked
+# against the SDK. In the roadwork tree it lands in the build's plugin folder; out of tree it
+# lands in ${CMAKE_CURRENT_BINARY_DIR} (point ROADWORK_PLUGIN_PATH there, or install it).
+function(roadwork_add_plugin name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
+  add_library(${name} MODULE ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE RoadworkSDK::sdk ${ARG_LIBRARIES})
+  set_target_properties(${name} PROPERTIES
+    PREFIX "lib"
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
+  if(DEFINED ROADWORK_PLUGIN_OUTPUT_DIR)
+    set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ROADWORK_PLUGIN_OUTPUT_DIR})
+  endif()
+  if(DEFINED ROADWORK_PLUGIN_INSTALL_DIR)
+    install(TARGETS ${name} LIBRARY DESTINATION ${ROADWORK_PLUGIN_INSTALL_DIR})
+  endif()
+endfunction()

@@ -1,0 +1,298 @@
+// Geometry helpers shared by plugins: boxes, polylines and polygons in the plane.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "roadwork/messages.h"
+
+namespace roadwork::geometry {
+
+// ------------------------------------------------------------------ boxes
+inline double intersection_area(const Box& a, const Box& b) {
+  const double w = std::min(a.x1, b.x1) - std::max(a.x0, b.x0);
+  const double h = std::min(a.y1, b.y1) - std::max(a.y0, b.y0);
+  return (w > 0 && h > 0) ? w * h : 0.0;
+}
+
+// Intersection over union of two boxes; 0 when either is empty.
+inline double iou(const Box& a, const Box& b) {
+  const double inter = intersection_area(a, b);
+  const double uni = a.area() + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+// Width-only IoU (Autoware's iou_x): overlap of the horizontal extents, heights ignored.
+inline double iou_x(const Box& a, const Box& b) {
+  const double inter = std::min(a.x1, b.x1) - std::max(a.x0, b.x0);
+  const double uni = std::max(a.x1, b.x1) - std::min(a.x0, b.x0);
+  return (inter > 0 && uni > 0) ? inter / uni : 0.0;
+}
+
+// Smallest box around a set of points; invalid (all zero) for an empty set.
+inline Box bounding_box(const Polyline& pts) {
+  if (pts.empty()) return Box{};
+  Box b{pts[0].x(), pts[0].y(), pts[0].x(), pts[0].y()};
+  for (const auto& p : pts) {
+    b.x0 = std::min(b.x0, p.x());
+    b.y0 = std::min(b.y0, p.y());
+    b.x1 = std::max(b.x1, p.x());
+    b.y1 = std::max(b.y1, p.y());
+  }
+  return b;
+}
+
+inline Box clip(const Box& b, double width, double height) {
+  return Box{std::clamp(b.x0, 0.0, width), std::clamp(b.y0, 0.0, height), std::clamp(b.x1, 0.0, width),
+             std::clamp(b.y1, 0.0, height)};
+}
+
+// ------------------------------------------------------------------ points and segments
+inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Closest point on segment [a, b] to p.
+inline Vec2 closest_point_on_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  if (len2 <= 0.0) return a;
+  const double t = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
+  return a + t * ab;
+}
+
+inline double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  return (p - closest_point_on_segment(p, a, b)).norm();
+}
+
+// Whether segments [a, b] and [c, d] intersect (touching counts).
+inline bool segments_intersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+  const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
+  auto on_seg = [](const Vec2& p, const Vec2& q, const Vec2& r) {
+    return std::min(p.x(), q.x()) <= r.x() + 1e-12 && r.x() <= std::max(p.x(), q.x()) + 1e-12 &&
+           std::min(p.y(), q.y()) <= r.y() + 1e-12 && r.y() <= std::max(p.y(), q.y()) + 1e-12;
+  };
+  if (d1 == 0 && on_seg(a, b, c)) return true;
+  if (d2 == 0 && on_seg(a, b, d)) return true;
+  if (d3 == 0 && on_seg(c, d, a)) return true;
+  if (d4 == 0 && on_seg(c, d, b)) return true;
+  return false;
+}
+
+// Distance between two segments.
+inline double segment_segment_distance(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  if (segments_intersect(a, b, c, d)) return 0.0;
+  return std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d),
+                   point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
+}
+
+// Distance from p to a polyline (a single point counts as a degenerate polyline).
+inline double point_polyline_distance(const Vec2& p, const Polyline& line) {
+  if (line.empty()) return std::numeric_limits<double>::infinity();
+  if (line.size() == 1) return (p - line[0]).norm();
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < line.size(); ++i) best = std::min(best, point_segment_distance(p, line[i], line[i + 1]));
+  return best;
+}
+
+// Closest pair of points between two polylines (points or chains). Returns false if either is empty.
+inline bool closest_points(const Polyline& a, const Polyline& b, Vec2* pa, Vec2* pb) {
+  if (a.empty() || b.empty()) return false;
+  double best = std::numeric_limits<double>::infinity();
+  auto consider = [&](const Vec2& p, const Vec2& q) {
+    const double d = (p - q).squaredNorm();
+    if (d < best) { best = d; *pa = p; *pb = q; }
+  };
+  auto segs = [](const Polyline& l, size_t i) { return std::make_pair(l[i], l[std::min(i + 1, l.size() - 1)]); };
+  const size_t na = a.size() == 1 ? 1 : a.size() - 1, nb = b.size() == 1 ? 1 : b.size() - 1;
+  for (size_t i = 0; i < na; ++i) {
+    const auto [a0, a1] = segs(a, i);
+    for (size_t j = 0; j < nb; ++j) {
+      const auto [b0, b1] = segs(b, j);
+      if (segments_intersect(a0, a1, b0, b1)) {
+        // Any shared point will do; take the intersection-nearest endpoint projection.
+        const Vec2 q = closest_point_on_segment(a0, b0, b1);
+        *pa = q; *pb = q; return true;
+      }
+      consider(a0, closest_point_on_segment(a0, b0, b1));
+      consider(a1, closest_point_on_segment(a1, b0, b1));
+      consider(closest_point_on_segment(b0, a0, a1), b0);
+      consider(closest_point_on_segment(b1, a0, a1), b1);
+    }
+  }
+  return true;
+}
+
+// ------------------------------------------------------------------ polygons
+// Signed area (counter-clockwise positive) of a polygon given without the closing point.
+inline double signed_area(const Polyline& poly) {
+  double a = 0.0;
+  for (size_t i = 0, n = poly.size(); i < n; ++i) a += cross(poly[i], poly[(i + 1) % n]);
+  return 0.5 * a;
+}
+inline double area(const Polyline& poly) { return std::abs(signed_area(poly)); }
+
+// Convex hull (Andrew's monotone chain), counter-clockwise, no repeated closing point.
+// Collinear points are dropped. Fewer than three distinct points are returned as they are.
+inline Polyline convex_hull(Polyline pts) {
+  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  pts.erase(std::unique(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) { return a == b; }), pts.end());
+  if (pts.size() < 3) return pts;
+  Polyline hull(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 1] - hull[k - 2], pts[i] - hull[k - 2]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(hull[k - 1] - hull[k - 2], pts[i - 1] - hull[k - 2]) <= 0) --k;
+    hull[k++] = pts[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+// Point in polygon (even-odd rule); points on the boundary count as inside.
+inline bool point_in_polygon(const Vec2& p, const Polyline& poly) {
+  const size_t n = poly.size();
+  if (n == 0) return false;
+  if (n < 3) return point_polyline_distance(p, poly) < 1e-9;
+  bool inside = false;
+  for (size_t i = 0, j = n - 1; i < n; j = i++) {
+    if (point_segment_distance(p, poly[j], poly[i]) < 1e-9) return true;
+    const Vec2 &a = poly[i], &b = poly[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+// Whether every point of `inner` lies inside (or on) polygon `outer`.
+inline bool polygon_contains(const Polyline& outer, const Polyline& inner) {
+  if (inner.empty()) return false;
+  for (const auto& p : inner)
+    if (!point_in_polygon(p, outer)) return false;
+  return true;
+}
+
+// Whether two polygons overlap (share area or touch).
+inline bool polygons_overlap(const Polyline& a, const Polyline& b) {
+  if (a.empty() || b.empty()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    for (size_t j = 0; j < b.size(); ++j)
+      if (segments_intersect(a[i], a[(i + 1) % a.size()], b[j], b[(j + 1) % b.size()])) return true;
+  return point_in_polygon(a[0], b) || point_in_polygon(b[0], a);
+}
+
+// Intersection of two convex polygons (Sutherland-Hodgman), counter-clockwise inputs.
+inline Polyline convex_intersection(const Polyline& subject, const Polyline& clip_poly) {
+  Polyline out = subject;
+  const size_t n = clip_poly.size();
+  for (size_t i = 0; i < n && !out.empty(); ++i) {
+    const Vec2 a = clip_poly[i], b = clip_poly[(i + 1) % n];
+    Polyline in = std::move(out);
+    out.clear();
+    for (size_t j = 0; j < in.size(); ++j) {
+      const Vec2 p = in[j], q = in[(j + 1) % in.size()];
+      const double sp = cross(b - a, p - a), sq = cross(b - a, q - a);
+      if (sp >= 0) out.push_back(p);
+      if ((sp >= 0) != (sq >= 0)) {
+        const double t = sp / (sp - sq);
+        out.push_back(p + t * (q - p));
+      }
+    }
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------ site measures
+// The paper's site dimensions: length = max distance from the first point to all others;
+// depth = max orthogonal distance of any point from the axis first point -> farthest point.
+struct SiteMeasure {
+  double length = 0.0;
+  double depth = 0.0;
+  size_t far_index = 0;     // farthest point from the first (end of the length axis)
+  size_t depth_index = 0;   // point of maximum depth
+};
+
+inline SiteMeasure measure_site(const Polyline& pts) {
+  SiteMeasure m;
+  if (pts.empty()) return m;
+  for (size_t i = 1; i < pts.size(); ++i) {
+    const double d = (pts[i] - pts[0]).norm();
+    if (d > m.length) { m.length = d; m.far_index = i; }
+  }
+  if (m.length <= 0.0) return m;
+  const Vec2 axis = (pts[m.far_index] - pts[0]) / m.length;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const double d = std::abs(cross(axis, pts[i] - pts[0]));
+    if (d > m.depth) { m.depth = d; m.depth_index = i; }
+  }
+  return m;
+}
+
+// Reference points of a site for localization error (the paper measures start, end and the most
+// distant corner). Defined on the site's points in the driving frame at the site: s along the
+// driving direction `heading` (unit), d the lateral offset from the driven line through
+// `path_point`. With a small preference weight so that ties between points of equal s or equal
+// depth break the same way for truth and detection:
+//   start = argmin  s + kLateralWeight * |d|      (first point, nearest the road)
+//   end   = argmax  s - kLateralWeight * |d|      (last point, nearest the road)
+//   far   = argmax  depth(start->end axis) - kFrontWeight * s   (deepest, the front one on ties)
+struct ReferencePoints {
+  Vec2 start{0, 0};
+  Vec2 end{0, 0};
+  Vec2 far_corner{0, 0};
+};
+
+inline ReferencePoints reference_points(const Polyline& pts, const Vec2& path_point, const Vec2& heading) {
+  constexpr double kLateralWeight = 0.5;
+  constexpr double kFrontWeight = 0.1;
+  ReferencePoints r;
+  if (pts.empty()) return r;
+  const Vec2 h = heading.normalized();
+  const Vec2 n(-h.y(), h.x());
+  double best_start = std::numeric_limits<double>::infinity();
+  double best_end = -std::numeric_limits<double>::infinity();
+  for (const auto& p : pts) {
+    const double s = (p - path_point).dot(h), d = std::abs((p - path_point).dot(n));
+    if (s + kLateralWeight * d < best_start) { best_start = s + kLateralWeight * d; r.start = p; }
+    if (s - kLateralWeight * d > best_end) { best_end = s - kLateralWeight * d; r.end = p; }
+  }
+  const Vec2 axis = r.end - r.start;
+  const double len = axis.norm();
+  r.far_corner = r.end;
+  if (len <= 1e-9) return r;
+  const Vec2 u = axis / len;
+  double best_far = -std::numeric_limits<double>::infinity();
+  for (const auto& p : pts) {
+    const double depth = std::abs(cross(u, p - r.start));
+    const double s = (p - path_point).dot(h);
+    if (depth - kFrontWeight * s > best_far) { best_far = depth - kFrontWeight * s; r.far_corner = p; }
+  }
+  return r;
+}
+
+// Driving frame at a site: the point of a driven path (polyline of vehicle positions) nearest to
+// the centroid of `pts`, and the path's direction there. Returns false for a path of < 2 points.
+inline bool driving_frame(const Polyline& path, const Polyline& pts, Vec2* point, Vec2* heading) {
+  if (path.size() < 2 || pts.empty()) return false;
+  Vec2 c(0, 0);
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    if ((path[i + 1] - path[i]).squaredNorm() <= 0) continue;
+    const Vec2 q = closest_point_on_segment(c, path[i], path[i + 1]);
+    const double d = (q - c).squaredNorm();
+    if (d < best) { best = d; *point = q; *heading = (path[i + 1] - path[i]).normalized(); }
+  }
+  return std::isfinite(best);
+}
+
+}  // namespace roadwork::geometry

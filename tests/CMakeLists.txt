@@ -1,0 +1,30 @@
+# Tests by area: tests/<area>/CMakeLists.txt, each test labelled with its area
+# (core, sim, pipeline, detector, eval, dds, ibeo, lidar, fuzz).
+include(GoogleTest)
+
+# roadwork_add_test(<name> LABEL <area> SOURCES <src>... [LIBRARIES <lib>...] [TIMEOUT <s>])
+# One GoogleTest executable; its tests are registered one by one with CTest, run from the
+# source tree root so that graph and scenario paths read as in the docs.
+function(roadwork_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBRARIES" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main roadwork_testing ${ARG_LIBRARIES})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    ROADWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ROADWORK_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB _test_lists RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
+list(SORT _test_lists)
+foreach(_list ${_test_lists})
+  get_filename_component(_dir ${_list} DIRECTORY)
+  add_subdirectory(${_dir})
+endforeach()
