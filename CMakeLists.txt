@@ -42,6 +42,7 @@ endif()
 add_subdirectory(sdk)
 add_subdirectory(core)
 add_subdirectory(plugins)
+add_subdirectory(tools)
 
 if(ROADWORK_BUILD_TESTS)
   find_package(GTest REQUIRED)
