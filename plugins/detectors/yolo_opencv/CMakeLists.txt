@@ -1,0 +1,1 @@
+roadwork_add_plugin(roadwork_detector_yolo_opencv SOURCES yolo_opencv_plugin.cpp LIBRARIES roadwork_yolo_common)

@@ -1,0 +1,147 @@
+"""YOLO-format detection dataset (images/ + labels/, docs/formats.md), letterboxed to the network
+input once and kept in memory, with the training augmentations."""
+import os
+
+import cv2
+import numpy as np
+
+PAD_VALUE = 114
+# Mirroring an image mirrors a panel's stripe slant: pass-left becomes pass-right.
+FLIP_CLASS = {0: 0, 1: 1, 2: 3, 3: 2}
+
+
+def letterbox_params(src_w, src_h, dst_w, dst_h):
+    """Uniform scale that fits the source into the input, centred; same maths as the C++ side."""
+    scale = min(dst_w / src_w, dst_h / src_h)
+    new_w, new_h = int(round(src_w * scale)), int(round(src_h * scale))
+    pad_x, pad_y = (dst_w - new_w) // 2, (dst_h - new_h) // 2
+    return scale, new_w, new_h, pad_x, pad_y
+
+
+def letterbox(img, dst_w, dst_h):
+    h, w = img.shape[:2]
+    scale, new_w, new_h, pad_x, pad_y = letterbox_params(w, h, dst_w, dst_h)
+    out = np.full((dst_h, dst_w, 3), PAD_VALUE, np.uint8)
+    resized = cv2.resize(img, (new_w, new_h), interpolation=cv2.INTER_AREA) if (new_w, new_h) != (w, h) else img
+    out[pad_y:pad_y + new_h, pad_x:pad_x + new_w] = resized
+    # source pixel -> input pixel: x * sx + pad_x (sx = new_w / w, not `scale`, to match resize)
+    return out, (new_w / w, new_h / h, pad_x, pad_y)
+
+
+def read_yolo_labels(path, w, h):
+    """-> [n, 5] float32 (cls, x1, y1, x2, y2) in source pixels."""
+    if not os.path.exists(path):
+        return np.zeros((0, 5), np.float32)
+    rows = []
+    with open(path) as f:
+        for line in f:
+            parts = line.split()
+            if len(parts) < 5:
+                continue
+            c, cx, cy, bw, bh = int(parts[0]), *map(float, parts[1:5])
+            rows.append((c, (cx - bw / 2) * w, (cy - bh / 2) * h, (cx + bw / 2) * w, (cy + bh / 2) * h))
+    return np.array(rows, np.float32).reshape(-1, 5)
+
+
+def list_images(root):
+    img_dir = os.path.join(root, "images")
+    names = sorted(n for n in os.listdir(img_dir) if n.lower().endswith((".jpg", ".jpeg", ".png")))
+    return [(os.path.join(img_dir, n), os.path.join(root, "labels", os.path.splitext(n)[0] + ".txt")) for n in names]
+
+
+class Dataset:
+    def __init__(self, roots, input_w=640, input_h=352, log=print):
+        self.input_w, self.input_h = input_w, input_h
+        self.images, self.labels, self.names = [], [], []
+        for root in roots:
+            for img_path, lbl_path in list_images(root):
+                img = cv2.imread(img_path, cv2.IMREAD_COLOR)
+                if img is None:
+                    raise RuntimeError(f"cannot read {img_path}")
+                h, w = img.shape[:2]
+                lab = read_yolo_labels(lbl_path, w, h)
+                lb, (sx, sy, px, py) = letterbox(img, input_w, input_h)
+                if len(lab):
+                    lab[:, [1, 3]] = lab[:, [1, 3]] * sx + px
+                    lab[:, [2, 4]] = lab[:, [2, 4]] * sy + py
+                self.images.append(lb)
+                self.labels.append(lab)
+                self.names.append(img_path)
+        n_bg = sum(1 for l in self.labels if len(l) == 0)
+        log(f"dataset: {len(self.images)} images from {roots}, {n_bg} background "
+            f"({100.0 * n_bg / max(1, len(self.images)):.0f}%), "
+            f"{sum(len(l) for l in self.labels)} objects")
+
+    def __len__(self):
+        return len(self.images)
+
+
+class Augmenter:
+    """Brightness/hue/saturation, scale + translation, horizontal flip (with the panel class
+    swap), blur and random erasing. Boxes that lose most of their area are dropped."""
+
+    def __init__(self, rng, scale=(0.75, 1.5), translate=0.1, hsv=(0.015, 0.6, 0.4), flip=0.5,
+                 blur=0.2, erase=0.3):
+        self.rng, self.scale, self.translate, self.hsv = rng, scale, translate, hsv
+        self.flip, self.blur, self.erase = flip, blur, erase
+
+    def __call__(self, img, lab):
+        r = self.rng
+        h, w = img.shape[:2]
+        lab = lab.copy()
+        s = float(np.exp(r.uniform(np.log(self.scale[0]), np.log(self.scale[1]))))
+        tx = r.uniform(-self.translate, self.translate) * w
+        ty = r.uniform(-self.translate, self.translate) * h
+        M = np.array([[s, 0, (1 - s) * w / 2 + tx], [0, s, (1 - s) * h / 2 + ty]], np.float32)
+        img = cv2.warpAffine(img, M, (w, h), flags=cv2.INTER_LINEAR, borderValue=(PAD_VALUE,) * 3)
+        if len(lab):
+            area0 = (lab[:, 3] - lab[:, 1]) * (lab[:, 4] - lab[:, 2])
+            lab[:, [1, 3]] = lab[:, [1, 3]] * s + M[0, 2]
+            lab[:, [2, 4]] = lab[:, [2, 4]] * s + M[1, 2]
+            area_scaled = area0 * s * s
+            lab[:, [1, 3]] = lab[:, [1, 3]].clip(0, w)
+            lab[:, [2, 4]] = lab[:, [2, 4]].clip(0, h)
+            area = (lab[:, 3] - lab[:, 1]) * (lab[:, 4] - lab[:, 2])
+            keep = (area > 0.4 * area_scaled) & (lab[:, 3] - lab[:, 1] >= 1.5) & (lab[:, 4] - lab[:, 2] >= 2.5)
+            lab = lab[keep]
+        if r.random() < self.flip:
+            img = img[:, ::-1].copy()
+            if len(lab):
+                x1 = w - lab[:, 3]
+                x2 = w - lab[:, 1]
+                lab[:, 1], lab[:, 3] = x1, x2
+                lab[:, 0] = [FLIP_CLASS[int(c)] for c in lab[:, 0]]
+        img = self._hsv(img)
+        if r.random() < self.blur:
+            k = int(r.choice([3, 5]))
+            img = cv2.GaussianBlur(img, (k, k), 0)
+        if r.random() < self.erase:
+            img, lab = self._erase(img, lab)
+        return img, lab
+
+    def _hsv(self, img):
+        r = self.rng
+        gh, gs, gv = (r.uniform(-1, 1, 3) * np.array(self.hsv)) + 1
+        hsv = cv2.cvtColor(img, cv2.COLOR_BGR2HSV)
+        x = np.arange(256, dtype=np.float32)
+        lut_h = ((x * gh) % 180).astype(np.uint8)
+        lut_s = np.clip(x * gs, 0, 255).astype(np.uint8)
+        lut_v = np.clip(x * gv, 0, 255).astype(np.uint8)
+        hsv = cv2.merge((cv2.LUT(hsv[..., 0], lut_h), cv2.LUT(hsv[..., 1], lut_s), cv2.LUT(hsv[..., 2], lut_v)))
+        return cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)
+
+    def _erase(self, img, lab):
+        r = self.rng
+        h, w = img.shape[:2]
+        mask = np.zeros((h, w), np.uint8)
+        for _ in range(int(r.integers(1, 4))):
+            ew, eh = int(r.uniform(0.02, 0.15) * w), int(r.uniform(0.02, 0.2) * h)
+            x0, y0 = int(r.integers(0, w - ew)), int(r.integers(0, h - eh))
+            img[y0:y0 + eh, x0:x0 + ew] = r.integers(0, 256, 3)
+            mask[y0:y0 + eh, x0:x0 + ew] = 1
+        keep = []
+        for row in lab:
+            x1, y1, x2, y2 = (int(round(v)) for v in row[1:5])
+            region = mask[max(0, y1):max(y1 + 1, y2), max(0, x1):max(x1 + 1, x2)]
+            keep.append(region.size == 0 or region.mean() < 0.5)
+        return img, lab[np.array(keep, bool)] if len(lab) else lab

@@ -1,0 +1,141 @@
+"""Small anchor-free YOLO-style detector (YOLOv8-like head, DFL with reg_max 16, strides 8/16/32).
+
+The network returns the three raw head maps [B, 4*reg_max + nc, H, W]; decoding lives in
+`decode.py` so that every export form shares the same weights and the same maths.
+"""
+import torch
+import torch.nn as nn
+
+CLASS_NAMES = ["barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"]
+STRIDES = (8, 16, 32)
+REG_MAX = 16
+
+
+class Conv(nn.Module):
+    """Conv + BatchNorm + SiLU; BN is folded into the conv before export."""
+
+    def __init__(self, c1, c2, k=3, s=1):
+        super().__init__()
+        self.conv = nn.Conv2d(c1, c2, k, s, k // 2, bias=False)
+        self.bn = nn.BatchNorm2d(c2, eps=1e-3, momentum=0.03)
+        self.act = nn.SiLU()
+
+    def forward(self, x):
+        return self.act(self.bn(self.conv(x)))
+
+    def fuse(self):
+        w = self.conv.weight
+        std = (self.bn.running_var + self.bn.eps).sqrt()
+        fused = nn.Conv2d(self.conv.in_channels, self.conv.out_channels, self.conv.kernel_size,
+                          self.conv.stride, self.conv.padding, bias=True)
+        fused.weight.data = w * (self.bn.weight / std).reshape(-1, 1, 1, 1)
+        fused.bias.data = self.bn.bias - self.bn.running_mean * self.bn.weight / std
+        self.conv = fused
+        self.bn = nn.Identity()
+
+
+class Bottleneck(nn.Module):
+    def __init__(self, c, shortcut=True):
+        super().__init__()
+        self.cv1 = Conv(c, c, 3)
+        self.cv2 = Conv(c, c, 3)
+        self.add = shortcut
+
+    def forward(self, x):
+        y = self.cv2(self.cv1(x))
+        return x + y if self.add else y
+
+
+class C2f(nn.Module):
+    """CSP block with two halves, as in YOLOv8: cheap and exports to plain Conv/Concat."""
+
+    def __init__(self, c1, c2, n=1, shortcut=True):
+        super().__init__()
+        self.c = c2 // 2
+        self.cv1 = Conv(c1, 2 * self.c, 1)
+        self.cv2 = Conv((2 + n) * self.c, c2, 1)
+        self.m = nn.ModuleList(Bottleneck(self.c, shortcut) for _ in range(n))
+
+    def forward(self, x):
+        y = self.cv1(x)
+        # Channel slicing instead of chunk(): both export the same, slicing is clearer in ONNX.
+        parts = [y[:, : self.c], y[:, self.c:]]
+        for m in self.m:
+            parts.append(m(parts[-1]))
+        return self.cv2(torch.cat(parts, 1))
+
+
+class SPPF(nn.Module):
+    def __init__(self, c1, c2, k=5):
+        super().__init__()
+        c_ = c1 // 2
+        self.cv1 = Conv(c1, c_, 1)
+        self.cv2 = Conv(c_ * 4, c2, 1)
+        self.m = nn.MaxPool2d(k, 1, k // 2)
+
+    def forward(self, x):
+        x = self.cv1(x)
+        y1 = self.m(x)
+        y2 = self.m(y1)
+        return self.cv2(torch.cat((x, y1, y2, self.m(y2)), 1))
+
+
+class HeadLevel(nn.Module):
+    """Decoupled box (DFL bins) and class branches of one level, concatenated like Ultralytics."""
+
+    def __init__(self, c, nc, cbox, ccls):
+        super().__init__()
+        self.box = nn.Sequential(Conv(c, cbox, 3), Conv(cbox, cbox, 3), nn.Conv2d(cbox, 4 * REG_MAX, 1))
+        self.cls = nn.Sequential(Conv(c, ccls, 3), Conv(ccls, ccls, 3), nn.Conv2d(ccls, nc, 1))
+
+    def forward(self, x):
+        return torch.cat((self.box(x), self.cls(x)), 1)
+
+
+class RoadworkYolo(nn.Module):
+    def __init__(self, nc=4, width=(16, 32, 48, 64, 96), head=(32, 48)):
+        super().__init__()
+        w0, w1, w2, w3, w4 = width
+        self.nc = nc
+        self.width, self.head_width = tuple(width), tuple(head)
+        self.stem = Conv(3, w0, 3, 2)
+        self.s2 = nn.Sequential(Conv(w0, w1, 3, 2), C2f(w1, w1, 1))
+        self.s3 = nn.Sequential(Conv(w1, w2, 3, 2), C2f(w2, w2, 1))
+        self.s4 = nn.Sequential(Conv(w2, w3, 3, 2), C2f(w3, w3, 1))
+        self.s5 = nn.Sequential(Conv(w3, w4, 3, 2), C2f(w4, w4, 1), SPPF(w4, w4))
+        self.up = nn.Upsample(scale_factor=2, mode="nearest")
+        self.td4 = C2f(w4 + w3, w3, 1, shortcut=False)
+        self.td3 = C2f(w3 + w2, w2, 1, shortcut=False)
+        self.down3 = Conv(w2, w2, 3, 2)
+        self.bu4 = C2f(w2 + w3, w3, 1, shortcut=False)
+        self.down4 = Conv(w3, w3, 3, 2)
+        self.bu5 = C2f(w3 + w4, w4, 1, shortcut=False)
+        self.heads = nn.ModuleList(HeadLevel(c, nc, head[0], head[1]) for c in (w2, w3, w4))
+        self._init_bias()
+
+    def _init_bias(self):
+        # Class prior as in YOLOv8: few objects per image, so start with low scores.
+        import math
+        for head, s in zip(self.heads, STRIDES):
+            head.box[-1].bias.data[:] = 1.0
+            head.cls[-1].bias.data[:] = math.log(5 / self.nc / (640 / s) ** 2)
+
+    def forward(self, x):
+        p3 = self.s3(self.s2(self.stem(x)))
+        p4 = self.s4(p3)
+        p5 = self.s5(p4)
+        n4 = self.td4(torch.cat((self.up(p5), p4), 1))
+        o3 = self.td3(torch.cat((self.up(n4), p3), 1))
+        o4 = self.bu4(torch.cat((self.down3(o3), n4), 1))
+        o5 = self.bu5(torch.cat((self.down4(o4), p5), 1))
+        return [h(f) for h, f in zip(self.heads, (o3, o4, o5))]
+
+    def fuse(self):
+        for m in self.modules():
+            if isinstance(m, Conv) and isinstance(m.bn, nn.BatchNorm2d):
+                m.fuse()
+        return self
+
+
+def count_parameters(model):
+    return sum(p.numel() for p in model.parameters())
