@@ -1,0 +1,46 @@
+#include "finished_roadworks_file.h"
+
+#include <utility>
+
+#include "atomic_file.h"
+
+namespace roadwork::outputs {
+
+FinishedRoadworksFile::FinishedRoadworksFile(std::string path, GeoJsonOptions options)
+    : path_(std::move(path)), options_(options) {}
+
+Status FinishedRoadworksFile::open() { return write(); }
+
+Status FinishedRoadworksFile::add(const Roadwork& rw) {
+  std::vector<Json> features;
+  ROADWORK_RETURN_IF_ERROR(roadwork_features(rw, options_, &features));
+  if (!origin_ && rw.has_origin) origin_ = rw.origin;
+  Entry entry;
+  entry.id = rw.id;
+  for (const auto& f : features) entry.features.push_back(f.dump());
+  bool replaced = false;
+  for (auto& e : entries_)
+    if (e.id == rw.id) { e = std::move(entry); replaced = true; break; }
+  if (!replaced) entries_.push_back(std::move(entry));
+  return write();
+}
+
+std::string FinishedRoadworksFile::text() const {
+  // One feature per line: valid JSON that still diffs and greps well.
+  std::string out = "{\"type\":\"FeatureCollection\",\"roadwork\":";
+  out += detected_header(origin_ ? &*origin_ : nullptr).dump();
+  out += ",\"features\":[";
+  bool first = true;
+  for (const auto& e : entries_)
+    for (const auto& f : e.features) {
+      out += first ? "\n" : ",\n";
+      out += f;
+      first = false;
+    }
+  out += "\n]}\n";
+  return out;
+}
+
+Status FinishedRoadworksFile::write() const { return write_file_atomically(path_, text()); }
+
+}  // namespace roadwork::outputs

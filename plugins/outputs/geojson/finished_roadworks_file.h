@@ -1,0 +1,40 @@
+// The `roadworks.geojson` file of a run, rewritten durably each time a roadwork finishes.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "roadwork_geojson.h"
+
+namespace roadwork::outputs {
+
+class FinishedRoadworksFile {
+ public:
+  FinishedRoadworksFile(std::string path, GeoJsonOptions options);
+
+  // Writes an empty FeatureCollection, so the file exists even for a drive without roadworks.
+  Status open();
+  // Adds (or replaces, for an id already written) one finished roadwork and rewrites the file.
+  Status add(const Roadwork& rw);
+
+  const std::string& path() const { return path_; }
+  size_t roadwork_count() const { return entries_.size(); }
+  // The file's current text.
+  std::string text() const;
+
+ private:
+  struct Entry {
+    std::uint64_t id = 0;
+    std::vector<std::string> features;  // serialized: finished sites are kept as text only
+  };
+  Status write() const;
+
+  std::string path_;
+  GeoJsonOptions options_;
+  std::optional<GeoOrigin> origin_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace roadwork::outputs

@@ -1,0 +1,3 @@
+roadwork_add_test(outputs_tests LABEL pipeline
+  SOURCES geojson_writer_test.cpp atomic_file_test.cpp summary_text_test.cpp annotated_video_test.cpp
+  LIBRARIES roadwork_geojson_writer roadwork_summary_text roadwork_annotate roadwork_output_common)
