@@ -1,0 +1,7 @@
+# Detector tests (label `detector`): the shared YOLO code and both backends, the oracle, the
+# Python tools (export consistency, Ultralytics conversion, a training smoke run).
+roadwork_add_test(detector_yolo_opencv_test LABEL detector
+  SOURCES yolo_opencv_test.cpp
+  LIBRARIES roadwork_yolo_common)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/tests/detector)
+

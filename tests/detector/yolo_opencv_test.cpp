@@ -1,0 +1,488 @@
+// detector.yolo_opencv and the shared YOLO code: letterbox, names, ONNX metadata, both output
+// layouts, the Ultralytics conversion, bad models and bad images, the node's firing behaviour.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "detector_test_util.h"
+#include "fake_context.h"
+#include "roadwork_yolo/class_names.h"
+#include "roadwork_yolo/onnx_info.h"
+#include "roadwork_yolo/opencv_backend.h"
+
+namespace roadwork::test {
+namespace {
+
+using yolo::Detector;
+using yolo::OpenCvBackend;
+
+Status open_detector(Detector& d, const yolo::DetectorConfig& cfg) { return d.open(cfg, std::make_unique<OpenCvBackend>()); }
+
+Detections detect(const std::string& model, const cv::Mat& img, float threshold = 0.7f) {
+  Detector d;
+  Status s = open_detector(d, config_for(model, threshold));
+  EXPECT_TRUE(s.is_ok()) << s.to_string();
+  Detections out;
+  s = d.detect_mat(img, &out);
+  EXPECT_TRUE(s.is_ok()) << s.to_string();
+  return out;
+}
+
+std::string write_temp(const std::string& name, const std::string& bytes) {
+  const std::string path = build_path(name);
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// ----------------------------------------------------------------------------- letterbox
+
+TEST(Letterbox, CameraFrameToNetworkInput) {
+  const auto lb = yolo::make_letterbox(1820, 940, 640, 352, yolo::ResizeMode::kLetterbox);
+  EXPECT_EQ(lb.resized_width, 640);
+  EXPECT_EQ(lb.resized_height, 331);  // 940 * 640 / 1820 = 330.5 -> 331
+  EXPECT_EQ(lb.pad_x, 0);
+  EXPECT_EQ(lb.pad_y, 10);
+  const Box src{100.0, 200.0, 400.0, 700.0};
+  const Box in = lb.to_input(src);
+  EXPECT_NEAR(in.x0, 100.0 * 640 / 1820, 1e-9);
+  EXPECT_NEAR(in.y0, 200.0 * 331 / 940 + 10, 1e-9);
+  const Box back = lb.to_source(in);
+  EXPECT_NEAR(back.x0, src.x0, 1e-9);
+  EXPECT_NEAR(back.y0, src.y0, 1e-9);
+  EXPECT_NEAR(back.x1, src.x1, 1e-9);
+  EXPECT_NEAR(back.y1, src.y1, 1e-9);
+  // boxes reaching into the padding are clipped to the source image
+  const Box pad = lb.to_source(Box{-5, 0, 700, 352});
+  EXPECT_DOUBLE_EQ(pad.x0, 0.0);
+  EXPECT_DOUBLE_EQ(pad.y0, 0.0);
+  EXPECT_DOUBLE_EQ(pad.x1, 1820.0);
+  EXPECT_DOUBLE_EQ(pad.y1, 940.0);
+}
+
+TEST(Letterbox, PillarboxAndStretch) {
+  const auto lb = yolo::make_letterbox(1000, 1000, 640, 352, yolo::ResizeMode::kLetterbox);
+  EXPECT_EQ(lb.resized_width, 352);
+  EXPECT_EQ(lb.pad_x, 144);
+  EXPECT_EQ(lb.pad_y, 0);
+  const Box b = lb.to_source(lb.to_input(Box{10, 20, 30, 40}));
+  EXPECT_NEAR(b.x0, 10, 1e-9);
+  EXPECT_NEAR(b.y1, 40, 1e-9);
+  const auto st = yolo::make_letterbox(1820, 940, 640, 352, yolo::ResizeMode::kStretch);
+  EXPECT_EQ(st.pad_x + st.pad_y, 0);
+  EXPECT_NEAR(st.scale_x, 640.0 / 1820, 1e-12);
+  EXPECT_NEAR(st.scale_y, 352.0 / 940, 1e-12);
+  const Box s = st.to_source(Box{320, 176, 640, 352});
+  EXPECT_NEAR(s.x0, 910, 1e-9);
+  EXPECT_NEAR(s.y0, 470, 1e-9);
+}
+
+TEST(Letterbox, BlobIsRgbUnitRangeWithGreyPadding) {
+  cv::Mat blue(940, 1820, CV_8UC3, cv::Scalar(255, 0, 0));
+  const auto lb = yolo::make_letterbox(1820, 940, 640, 352, yolo::ResizeMode::kLetterbox);
+  const cv::Mat blob = yolo::make_input_blob(blue, true, lb);
+  ASSERT_EQ(blob.dims, 4);
+  EXPECT_EQ(blob.size[1], 3);
+  EXPECT_EQ(blob.size[2], 352);
+  EXPECT_EQ(blob.size[3], 640);
+  const float* p = blob.ptr<float>();
+  const int plane = 352 * 640;
+  const int inside = 100 * 640 + 50, padding = 3 * 640 + 50;  // row 100 is image, row 3 padding
+  EXPECT_FLOAT_EQ(p[0 * plane + inside], 0.0f);  // R
+  EXPECT_FLOAT_EQ(p[2 * plane + inside], 1.0f);  // B
+  EXPECT_NEAR(p[0 * plane + padding], 114.0f / 255.0f, 1e-6);
+}
+
+// ----------------------------------------------------------------------------- names, metadata
+
+TEST(ClassNames, UltralyticsDictListAndJson) {
+  std::vector<std::string> n;
+  ASSERT_TRUE(yolo::parse_names("{0: 'barrier', 1: 'traffic_cone', 2: 'panel_pass_left', 3: 'panel_pass_right'}", &n).is_ok());
+  ASSERT_EQ(n.size(), 4u);
+  EXPECT_EQ(n[3], "panel_pass_right");
+  ASSERT_TRUE(yolo::parse_names("['a', \"b\"]", &n).is_ok());
+  EXPECT_EQ(n, (std::vector<std::string>{"a", "b"}));
+  ASSERT_TRUE(yolo::parse_names("{\"0\": \"x\", \"1\": \"y\"}", &n).is_ok());
+  EXPECT_EQ(n[1], "y");
+  EXPECT_FALSE(yolo::parse_names("{0: 'a', 2: 'b'}", &n).is_ok());
+  EXPECT_FALSE(yolo::parse_names("barrier", &n).is_ok());
+  EXPECT_FALSE(yolo::parse_names("{0: 'a',", &n).is_ok());
+}
+
+TEST(ClassNames, MapToObjectClasses) {
+  EXPECT_EQ(yolo::object_class_for_name("barrier"), kBarrier);
+  EXPECT_EQ(yolo::object_class_for_name("Traffic Cone"), kTrafficCone);
+  EXPECT_EQ(yolo::object_class_for_name("vertical-panel-pass-left"), kPanelPassLeft);
+  EXPECT_EQ(yolo::object_class_for_name("pass_right"), kPanelPassRight);
+  EXPECT_EQ(yolo::object_class_for_name("person"), -1);
+}
+
+TEST(OnnxInfo, ReadsMetadataAndShapes) {
+  yolo::OnnxInfo info;
+  ASSERT_TRUE(yolo::read_onnx_info(data_path("tiny.onnx"), &info).is_ok());
+  EXPECT_GE(info.ir_version, 7);
+  EXPECT_EQ(info.opset, 12);
+  EXPECT_GT(info.node_count, 50u);
+  ASSERT_EQ(info.inputs.size(), 1u);
+  EXPECT_EQ(info.inputs[0].name, "images");
+  EXPECT_EQ(info.inputs[0].dims, (std::vector<std::int64_t>{1, 3, 352, 640}));
+  ASSERT_EQ(info.outputs.size(), 1u);
+  EXPECT_EQ(info.outputs[0].dims, (std::vector<std::int64_t>{1, 8, 4620}));
+  EXPECT_EQ(info.metadata.at("names"), "{0: 'barrier', 1: 'traffic_cone', 2: 'panel_pass_left', 3: 'panel_pass_right'}");
+  EXPECT_EQ(info.metadata.at("imgsz"), "[352, 640]");
+
+  ASSERT_TRUE(yolo::read_onnx_info(data_path("tiny_ultralytics.onnx"), &info).is_ok());
+  EXPECT_EQ(info.inputs[0].dims[0], -1);  // symbolic batch
+}
+
+TEST(OnnxInfo, RejectsBrokenFiles) {
+  yolo::OnnxInfo info;
+  EXPECT_EQ(yolo::read_onnx_info(build_path("does_not_exist.onnx"), &info).code(), StatusCode::kNotFound);
+  const std::string bytes = read_all(data_path("tiny.onnx"));
+  Status s = yolo::parse_onnx_info(bytes.substr(0, bytes.size() / 2), &info);
+  EXPECT_FALSE(s.is_ok());
+  EXPECT_NE(s.message().find("truncated"), std::string::npos) << s.message();
+  EXPECT_FALSE(yolo::parse_onnx_info("this is a text file, not a model\n", &info).is_ok());
+  EXPECT_FALSE(yolo::parse_onnx_info(std::string("\xff\xd8\xff\xe0\x00\x10JFIF", 10), &info).is_ok());
+  EXPECT_FALSE(yolo::parse_onnx_info("", &info).is_ok());
+}
+
+// ----------------------------------------------------------------------------- layouts
+
+TEST(Layout, BothFormsAreRecognised) {
+  Detector dec, raw;
+  ASSERT_TRUE(open_detector(dec, config_for(data_path("tiny.onnx"))).is_ok());
+  EXPECT_EQ(dec.layout().layout, yolo::Layout::kDecoded);
+  EXPECT_EQ(dec.layout().num_classes, 4);
+  ASSERT_TRUE(open_detector(raw, config_for(data_path("tiny_raw.onnx"))).is_ok());
+  EXPECT_EQ(raw.layout().layout, yolo::Layout::kRawMaps);
+  EXPECT_EQ(raw.layout().num_classes, 4);
+  EXPECT_EQ(raw.model_class_names()[2], "panel_pass_left");
+  EXPECT_EQ(raw.class_map(), (std::vector<int>{0, 1, 2, 3}));
+}
+
+TEST(Layout, RawMapsInAnyOrderDecodeTheSame) {
+  // Three maps [1, 64+1, H, W]; one anchor per level carries a box, handed over shuffled.
+  std::vector<std::vector<float>> store;
+  std::vector<yolo::Tensor> maps;
+  const int w = 640, h = 352;
+  for (int s : {32, 8, 16}) {
+    const int gh = h / s, gw = w / s;
+    store.emplace_back(static_cast<std::size_t>(65) * gh * gw, -10.0f);
+  }
+  int k = 0;
+  for (int s : {32, 8, 16}) {
+    const int gh = h / s, gw = w / s, hw = gh * gw;
+    auto& v = store[k++];
+    const int a = 2 * gw + 3;  // cell (x 3, y 2)
+    for (int side = 0; side < 4; ++side) v[static_cast<std::size_t>(side * 16 + 2) * hw + a] = 10.0f;  // distance ~2
+    v[static_cast<std::size_t>(64) * hw + a] = 3.0f;  // score sigmoid(3) = 0.953
+    yolo::Tensor t;
+    t.shape = {1, 65, gh, gw};
+    t.data = v.data();
+    maps.push_back(t);
+  }
+  yolo::OutputLayout l;
+  ASSERT_TRUE(yolo::detect_layout(maps, w, h, &l).is_ok());
+  EXPECT_EQ(l.layout, yolo::Layout::kRawMaps);
+  EXPECT_EQ(l.num_classes, 1);
+  EXPECT_EQ(l.order, (std::array<int, 3>{{1, 2, 0}}));
+  auto c = yolo::decode(maps, l, {0.5f});
+  ASSERT_EQ(c.size(), 3u);
+  std::sort(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.box.width() < b.box.width(); });
+  const double d = 2.0 - 1e-3;  // softmax expectation of a near one-hot bin 2
+  for (int i = 0; i < 3; ++i) {
+    const double s = 8 << i;
+    EXPECT_NEAR(c[i].score, 1.0 / (1.0 + std::exp(-3.0)), 1e-6);
+    EXPECT_NEAR(c[i].box.x0, (3.5 - 2.0) * s, 0.01 * s);
+    EXPECT_NEAR(c[i].box.width(), 2 * d * s, 0.01 * s);
+    EXPECT_NEAR(c[i].box.center().y(), 2.5 * s, 1e-4);
+  }
+}
+
+TEST(Layout, DecodedAndRawExportsGiveTheSameBoxes) {
+  const cv::Mat img = test_picture();
+  const Detections a = detect(data_path("tiny.onnx"), img, 0.6f);
+  const Detections b = detect(data_path("tiny_raw.onnx"), img, 0.6f);
+  ASSERT_GT(a.items.size(), 20u) << "the fixture model should produce many boxes";
+  expect_same_detections(a, b, 1e-3);
+  for (const auto& d : a.items) {
+    EXPECT_GE(d.box.x0, 0.0);
+    EXPECT_LE(d.box.x1, 1820.0);
+    EXPECT_LE(d.box.y1, 940.0);
+    EXPECT_GE(d.score, 0.6f);
+  }
+}
+
+TEST(Layout, ConvertedUltralyticsExportGivesTheSameBoxesAsRaw) {
+  // The project's converter turns the Ultralytics-style export of the fixture weights into raw maps.
+  const std::string converted = build_path("tiny_converted.onnx");
+  std::remove(converted.c_str());
+  const std::string cmd = "/usr/bin/python3 " + std::string(ROADWORK_SOURCE_DIR) + "/tools/detector/convert_ultralytics.py " +
+                          data_path("tiny_ultralytics.onnx") + " " + converted + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const cv::Mat img = test_picture();
+  const Detections a = detect(data_path("tiny_raw.onnx"), img, 0.6f);
+  const Detections b = detect(converted, img, 0.6f);
+  ASSERT_GT(a.items.size(), 20u);
+  expect_same_detections(a, b, 1e-3);
+}
+
+TEST(Layout, UnconvertedUltralyticsExportIsRejectedWithAHint) {
+  Detector d;
+  Status s = open_detector(d, config_for(data_path("tiny_ultralytics.onnx")));
+  ASSERT_FALSE(s.is_ok());
+  EXPECT_NE(s.message().find("convert_ultralytics.py"), std::string::npos) << s.message();
+}
+
+TEST(Layout, OutputsFittingNoLayoutAreRejectedWithShapes) {
+  Detector d;
+  Status s = open_detector(d, config_for(data_path("not_yolo.onnx")));
+  ASSERT_FALSE(s.is_ok());
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("[1, 4]"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("fit no known YOLO layout"), std::string::npos) << s.message();
+}
+
+// ----------------------------------------------------------------------------- bad models
+
+TEST(BadModel, MissingFile) {
+  Detector d;
+  Status s = open_detector(d, config_for(build_path("nope.onnx")));
+  EXPECT_EQ(s.code(), StatusCode::kNotFound);
+  EXPECT_NE(s.message().find("nope.onnx"), std::string::npos);
+}
+
+TEST(BadModel, TruncatedFile) {
+  const std::string bytes = read_all(data_path("tiny.onnx"));
+  const std::string path = write_temp("truncated.onnx", bytes.substr(0, bytes.size() * 2 / 3));
+  Detector d;
+  Status s = open_detector(d, config_for(path));
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("truncated"), std::string::npos) << s.message();
+}
+
+TEST(BadModel, NotAnOnnxFile) {
+  const std::string path = write_temp("text.onnx", "model: roadwork\nlayers: 3\n");
+  Detector d;
+  Status s = open_detector(d, config_for(path));
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("ONNX"), std::string::npos) << s.message();
+}
+
+TEST(BadModel, ClassCountMismatchWithMetadata) {
+  Detector d;
+  Status s = open_detector(d, config_for(data_path("tiny_names3.onnx")));
+  ASSERT_FALSE(s.is_ok());
+  EXPECT_NE(s.message().find("4 classes"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("lists 3"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("[1, 8, 4620]"), std::string::npos) << s.message();
+}
+
+TEST(BadModel, ClassCountMismatchWithOption) {
+  auto cfg = config_for(data_path("tiny_raw.onnx"));
+  cfg.class_names = {"barrier", "traffic_cone", "panel_pass_left", "panel_pass_right", "sign"};
+  Detector d;
+  Status s = open_detector(d, cfg);
+  ASSERT_FALSE(s.is_ok());
+  EXPECT_NE(s.message().find("option class_names lists 5"), std::string::npos) << s.message();
+}
+
+TEST(BadModel, InputSizeDiffersFromOptions) {
+  auto cfg = config_for(data_path("tiny.onnx"));
+  cfg.input_width = 640;
+  cfg.input_height = 640;
+  Detector d;
+  Status s = open_detector(d, cfg);
+  ASSERT_FALSE(s.is_ok());
+  EXPECT_NE(s.message().find("640x352"), std::string::npos) << s.message();
+}
+
+TEST(Classes, UnknownNamesAreDroppedAndOtherNamesRemapped) {
+  auto cfg = config_for(data_path("tiny_raw.onnx"), 0.6f);
+  Detector all;
+  ASSERT_TRUE(open_detector(all, cfg).is_ok());
+  cfg.class_names = {"pass_right", "person", "cone", "barricade"};
+  Detector remapped;
+  ASSERT_TRUE(open_detector(remapped, cfg).is_ok());
+  EXPECT_EQ(remapped.class_map(), (std::vector<int>{kPanelPassRight, -1, kTrafficCone, kBarrier}));
+  const cv::Mat img = test_picture();
+  Detections a, b;
+  ASSERT_TRUE(all.detect_mat(img, &a).is_ok());
+  ASSERT_TRUE(remapped.detect_mat(img, &b).is_ok());
+  const int model_class1 = static_cast<int>(std::count_if(a.items.begin(), a.items.end(), [](const auto& d) { return d.class_id == 1; }));
+  EXPECT_EQ(b.items.size(), a.items.size() - model_class1);
+  for (const auto& d : b.items) EXPECT_EQ(d.label, class_name(d.class_id));
+}
+
+// ----------------------------------------------------------------------------- thresholds, images
+
+TEST(Thresholds, PerClassThresholdsApply) {
+  auto cfg = config_for(data_path("tiny_raw.onnx"), 0.55f);
+  cfg.thresholds[kBarrier] = 0.99f;
+  Detector d;
+  ASSERT_TRUE(open_detector(d, cfg).is_ok());
+  Detections out;
+  ASSERT_TRUE(d.detect_mat(test_picture(), &out).is_ok());
+  ASSERT_FALSE(out.items.empty());
+  for (const auto& x : out.items) {
+    EXPECT_NE(x.class_id, kBarrier);
+    EXPECT_GE(x.score, 0.55f);
+  }
+}
+
+TEST(BadImage, WrongSizeAndChannelsAreClearErrors) {
+  Detector d;
+  ASSERT_TRUE(open_detector(d, config_for(data_path("tiny.onnx"))).is_ok());
+  Detections out;
+  Image small = image_from_mat(cv::Mat(100, 200, CV_8UC3, cv::Scalar::all(0)));
+  Status s = d.detect(small, &out);
+  EXPECT_EQ(s.code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(s.port(), "IMAGE");
+  EXPECT_NE(s.message().find("200x100, expected 1820x940"), std::string::npos) << s.message();
+
+  Image grey = image_from_mat(cv::Mat(940, 1820, CV_8UC1, cv::Scalar::all(0)));
+  s = d.detect(grey, &out);
+  EXPECT_EQ(s.code(), StatusCode::kOutOfRange);
+  EXPECT_NE(s.message().find("3-channel"), std::string::npos) << s.message();
+
+  Image broken = image_from_mat(test_picture());
+  broken.data.resize(broken.data.size() / 2);
+  s = d.detect(broken, &out);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.port(), "IMAGE");
+
+  Image ok = image_from_mat(test_picture());
+  EXPECT_TRUE(d.detect(ok, &out).is_ok());
+}
+
+TEST(BadImage, AnySizeWhenConfiguredSo) {
+  auto cfg = config_for(data_path("tiny.onnx"), 0.6f);
+  cfg.image_width = cfg.image_height = 0;
+  Detector d;
+  ASSERT_TRUE(open_detector(d, cfg).is_ok());
+  Detections out;
+  ASSERT_TRUE(d.detect_mat(test_picture(800, 800), &out).is_ok());
+  EXPECT_EQ(out.image_width, 800);
+  for (const auto& x : out.items) EXPECT_LE(x.box.x1, 800.0);
+}
+
+TEST(Image, RgbAndBgrInputsGiveTheSameBoxes) {
+  Detector d;
+  ASSERT_TRUE(open_detector(d, config_for(data_path("tiny.onnx"), 0.6f)).is_ok());
+  const cv::Mat bgr = test_picture();
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  Image a = image_from_mat(bgr), b = image_from_mat(rgb);
+  b.encoding = "rgb8";
+  Detections da, db;
+  ASSERT_TRUE(d.detect(a, &da).is_ok());
+  ASSERT_TRUE(d.detect(b, &db).is_ok());
+  expect_same_detections(da, db, 1e-6);
+}
+
+// ----------------------------------------------------------------------------- the node
+
+using Node = yolo::YoloNode<OpenCvBackend>;
+
+Options node_options(const std::string& model, const std::string& on_bad = "error") {
+  return make_options(&Node::contract, {{"model", OptionValue::of_path(model)},
+                                        {"threshold_barrier", OptionValue::of_double(0.6)},
+                                        {"threshold_traffic_cone", OptionValue::of_double(0.6)},
+                                        {"threshold_panel_pass_left", OptionValue::of_double(0.6)},
+                                        {"threshold_panel_pass_right", OptionValue::of_double(0.6)},
+                                        {"on_bad_image", OptionValue::of_string(on_bad)}});
+}
+
+TEST(Node, ContractMatchesTheBrief) {
+  Contract c;
+  Node::contract(c);
+  ASSERT_NE(c.find_input("IMAGE"), nullptr);
+  EXPECT_EQ(c.find_input("IMAGE")->policy, InputPolicy::kSample);
+  ASSERT_NE(c.find_input("TRIGGER"), nullptr);
+  EXPECT_EQ(c.find_input("TRIGGER")->type, "LIDAR_OBJECTS");
+  EXPECT_TRUE(c.find_input("TRIGGER")->optional);
+  ASSERT_NE(c.find_output("DETECTIONS"), nullptr);
+  EXPECT_TRUE(c.find_option("model")->required);
+  EXPECT_DOUBLE_EQ(c.find_option("threshold_barrier")->default_value.d, 0.75);
+  EXPECT_DOUBLE_EQ(c.find_option("threshold_traffic_cone")->default_value.d, 0.70);
+  EXPECT_DOUBLE_EQ(c.find_option("threshold_panel_pass_left")->default_value.d, 0.70);
+  EXPECT_DOUBLE_EQ(c.find_option("threshold_panel_pass_right")->default_value.d, 0.70);
+  EXPECT_EQ(c.find_option("input_width")->default_value.i, 640);
+  EXPECT_EQ(c.find_option("input_height")->default_value.i, 352);
+  for (const auto& o : c.options()) EXPECT_FALSE(o.doc.empty()) << o.name;
+}
+
+TEST(Node, EmitsOnEveryTriggerWithTheImageStamp) {
+  Node node;
+  FakeOpenContext octx(node_options(data_path("tiny.onnx")));
+  ASSERT_TRUE(node.open(octx).is_ok());
+  FakeContext ctx;
+  // a trigger before any image: an empty packet, so sync joins downstream never stall
+  ctx.now = 50;
+  ctx.fired_port = "TRIGGER";
+  ctx.inputs["TRIGGER"] = Packet::make(50, LidarObjects{});
+  ASSERT_TRUE(node.process(ctx).is_ok());
+  ASSERT_EQ(ctx.emitted["DETECTIONS"].size(), 1u);
+  EXPECT_EQ(ctx.emitted["DETECTIONS"][0].timestamp(), 50);
+  EXPECT_TRUE(ctx.emitted["DETECTIONS"][0].get<Detections>()->items.empty());
+
+  ctx.inputs["IMAGE"] = Packet::make(70, image_from_mat(test_picture()));
+  for (Timestamp t : {80, 160}) {  // two LiDAR scans sample the same frame
+    ctx.now = t;
+    ctx.inputs["TRIGGER"] = Packet::make(t, LidarObjects{});
+    ASSERT_TRUE(node.process(ctx).is_ok());
+  }
+  ASSERT_EQ(ctx.emitted["DETECTIONS"].size(), 3u);
+  const auto* a = ctx.emitted["DETECTIONS"][1].get<Detections>();
+  const auto* b = ctx.emitted["DETECTIONS"][2].get<Detections>();
+  EXPECT_EQ(ctx.emitted["DETECTIONS"][1].timestamp(), 80);
+  EXPECT_EQ(ctx.emitted["DETECTIONS"][2].timestamp(), 160);
+  EXPECT_EQ(a->image_stamp, 70);
+  EXPECT_EQ(b->image_stamp, 70);
+  EXPECT_EQ(a->image_width, 1820);
+  EXPECT_FALSE(a->items.empty());
+  expect_same_detections(*a, *b, 0.0);
+}
+
+TEST(Node, BadImageFailsOrIsSkipped) {
+  for (const std::string mode : {"error", "skip"}) {
+    Node node;
+    FakeOpenContext octx(node_options(data_path("tiny.onnx"), mode));
+    ASSERT_TRUE(node.open(octx).is_ok());
+    FakeContext ctx;
+    ctx.now = 10;
+    ctx.fired_port = "IMAGE";
+    ctx.inputs["IMAGE"] = Packet::make(10, image_from_mat(cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(0))));
+    Status s = node.process(ctx);
+    if (mode == "error") {
+      EXPECT_EQ(s.code(), StatusCode::kOutOfRange);
+      EXPECT_EQ(s.port(), "IMAGE");
+    } else {
+      EXPECT_TRUE(s.is_ok());
+      ASSERT_EQ(ctx.emitted["DETECTIONS"].size(), 1u);
+      EXPECT_TRUE(ctx.emitted["DETECTIONS"][0].get<Detections>()->items.empty());
+      ASSERT_EQ(ctx.logs.size(), 1u);
+      EXPECT_NE(ctx.logs[0].find("expected 1820x940"), std::string::npos);
+    }
+  }
+}
+
+TEST(Node, OpenFailsClearlyOnABadModel) {
+  Node node;
+  FakeOpenContext octx(node_options(data_path("not_yolo.onnx")));
+  Status s = node.open(octx);
+  EXPECT_FALSE(s.is_ok());
+  EXPECT_NE(s.message().find("not_yolo.onnx"), std::string::npos) << s.message();
+}
+
+}  // namespace
+}  // namespace roadwork::test
