@@ -21,6 +21,8 @@ target_compile_definitions(roadwork_core PRIVATE ROADWORK_PLUGIN_SUBDIR="roadwor
 add_library(roadwork_testing SHARED src/testing.cpp)
 target_link_libraries(roadwork_testing PUBLIC roadwork_sdk roadwork_core)
 add_library(RoadworkSDK::testing ALIAS roadwork_testing)
+set_target_properties(roadwork_core PROPERTIES EXPORT_NAME core)
+set_target_properties(roadwork_testing PROPERTIES EXPORT_NAME testing)
 
 add_executable(roadwork
   cli/main.cpp

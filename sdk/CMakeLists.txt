@@ -18,6 +18,10 @@ add_library(roadwork_sdk_opencv INTERFACE)
 add_library(RoadworkSDK::opencv ALIAS roadwork_sdk_opencv)
 target_link_libraries(roadwork_sdk_opencv INTERFACE roadwork_sdk opencv_core)
 
+set_target_properties(roadwork_sdk PROPERTIES EXPORT_NAME sdk)
+set_target_properties(roadwork_sdk_geo PROPERTIES EXPORT_NAME geo)
+set_target_properties(roadwork_sdk_opencv PROPERTIES EXPORT_NAME opencv)
+
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/RoadworkPlugin.cmake)
 
 install(DIRECTORY include/roadwork DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

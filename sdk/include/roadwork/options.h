@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <map>
 #include <optional>
 #include <string>
@@ -55,20 +56,12 @@ struct OptionValue {
     switch (type) {
       case OptionType::kBool: return b ? "true" : "false";
       case OptionType::kInt: return std::to_string(i);
-      case OptionType::kDouble: {
-        std::string t = std::to_string(d);
-        while (t.size() > 1 && t.back() == '0') t.pop_back();
-        if (!t.empty() && t.back() == '.') t.push_back('0');
-        return t;
-      }
+      case OptionType::kDouble: return number_text(d);
       case OptionType::kString:
       case OptionType::kPath: return s.empty() ? "\"\"" : s;
       case OptionType::kDoubles: {
         std::string out = "[";
-        for (size_t k = 0; k < numbers.size(); ++k) {
-          if (k) out += ", ";
-          out += OptionValue::of_double(numbers[k]).to_string();
-        }
+        for (size_t k = 0; k < numbers.size(); ++k) out += (k ? ", " : "") + number_text(numbers[k]);
         return out + "]";
       }
       case OptionType::kStrings: {
@@ -78,6 +71,13 @@ struct OptionValue {
       }
     }
     return "";
+  }
+
+  // Shortest form that reads back as the same number ("0.5", "50", "1e-06").
+  static std::string number_text(double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", x);
+    return buf;
   }
 };
 

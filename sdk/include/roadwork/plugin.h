@@ -113,9 +113,10 @@ inline void destroy_fn(void* node) { delete static_cast<Node*>(node); }
 }  // namespace detail
 
 // Descriptor for node class T. T needs a default constructor and `static void contract(Contract&)`.
+// An empty version means "the library's version".
 template <class T>
 constexpr roadwork_node_type_v1 node_type(const char* name, const char* kind, const char* summary,
-                                          const char* version = ROADWORK_VERSION_STRING) {
+                                          const char* version = "") {
   return roadwork_node_type_v1{name,
                                kind,
                                version,

@@ -1,0 +1,70 @@
+#include <cstdio>
+
+#include "cli.h"
+#include "roadwork_core/run_graph.h"
+#include "roadwork_core/text.h"
+
+namespace roadwork::cli {
+
+namespace {
+void usage(FILE* f) {
+  std::fprintf(f,
+               "usage: roadwork validate GRAPH [--set NODE.OPTION=VALUE | --set PARAMETER=VALUE]...\n"
+               "\n"
+               "Reads the graph file with its subgraphs, checks node types, ports, stream types, wiring,\n"
+               "cycles and option values against the installed plugins, and reports every problem as\n"
+               "file:line: node 'name' 'port': what is wrong. Exit 0 if valid, 2 otherwise.\n");
+}
+}  // namespace
+
+// Shared by run and validate: --set parsing. Returns false on a malformed argument.
+bool parse_set(const std::string& kv, std::vector<core::Override>* out) {
+  const size_t eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    std::fprintf(stderr, "roadwork: --set expects NODE.OPTION=VALUE or PARAMETER=VALUE, got '%s'\n", kv.c_str());
+    return false;
+  }
+  out->push_back(core::Override{kv.substr(0, eq), kv.substr(eq + 1)});
+  return true;
+}
+
+int cmd_validate(const Args& args) {
+  if (wants_help(args)) {
+    usage(stdout);
+    return 0;
+  }
+  std::string graph;
+  std::vector<core::Override> sets;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--set" && i + 1 < args.size()) {
+      if (!parse_set(args[++i], &sets)) return 2;
+    } else if (core::starts_with(args[i], "--set=")) {
+      if (!parse_set(args[i].substr(6), &sets)) return 2;
+    } else if (!args[i].empty() && args[i][0] == '-') {
+      std::fprintf(stderr, "roadwork validate: unknown option '%s'\n", args[i].c_str());
+      usage(stderr);
+      return 2;
+    } else if (graph.empty()) {
+      graph = args[i];
+    } else {
+      std::fprintf(stderr, "roadwork validate: one graph file at a time\n");
+      return 2;
+    }
+  }
+  if (graph.empty()) {
+    usage(stderr);
+    return 2;
+  }
+  core::Registry registry;
+  registry.load_default();
+  core::LoadedGraph lg = core::load_and_validate(graph, sets, registry);
+  if (!lg.ok()) {
+    std::fprintf(stderr, "%s", lg.diags.to_string().c_str());
+    std::fprintf(stderr, "%s: %zu problem%s\n", graph.c_str(), lg.diags.size(), lg.diags.size() == 1 ? "" : "s");
+    return 2;
+  }
+  std::printf("%s: valid (%zu nodes, %zu streams)\n", graph.c_str(), lg.graph.nodes.size(), lg.graph.streams.size());
+  return 0;
+}
+
+}  // namespace roadwork::cli

@@ -1,0 +1,163 @@
+// The `roadwork` command line: help, exit codes, messages, Ctrl-C.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <thread>
+
+#include "test_support.h"
+
+namespace {
+
+const std::string kRoadwork = std::string(ROADWORK_BINARY_DIR) + "/bin/roadwork";
+
+struct Result {
+  int code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Result run(const std::string& args) {
+  Result r;
+  const std::string cmd = kRoadwork + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string counter_graph(const std::string& dir, const std::string& extra = "") {
+  return rwtest::write_file(dir, "g.yaml",
+                            "parameters: {count: 5}\n"
+                            "nodes:\n"
+                            "  - name: c\n"
+                            "    type: example.counter\n"
+                            "    options: {count: $(count)}\n"
+                            "    outputs: {OUT: v}\n" +
+                                extra +
+                                "  - name: rec\n"
+                                "    type: example.record\n"
+                                "    inputs: {IN: v}\n");
+}
+
+}  // namespace
+
+TEST(Cli, HelpOnEveryCommand) {
+  for (const char* cmd : {"--help", "run --help", "validate --help", "plugins --help"}) {
+    Result r = run(cmd);
+    EXPECT_EQ(r.code, 0) << cmd;
+    EXPECT_NE(r.output.find("usage: roadwork"), std::string::npos) << cmd << "\n" << r.output;
+  }
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("frobnicate").code, 2);
+  EXPECT_EQ(run("run").code, 2);
+  EXPECT_EQ(run("run a.yaml --bogus").code, 2);
+  Result r = run("run a.yaml --set novalue");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("--set expects NODE.OPTION=VALUE"), std::string::npos);
+  EXPECT_EQ(run("plugins example.nothing").code, 2);
+}
+
+TEST(Cli, RunWritesOutputsAndStats) {
+  const std::string dir = rwtest::temp_dir("cli-run");
+  Result r = run("run " + counter_graph(dir) + " --set count=3 --out " + dir + "/out --stats");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("example.record"), std::string::npos) << "per-node statistics table";
+  const std::string values = rwtest::read_file(dir + "/out/values.txt");
+  EXPECT_EQ(std::count(values.begin(), values.end(), '\n'), 4);
+  EXPECT_NE(rwtest::read_file(dir + "/out/stats.json").find("\"p99_us\""), std::string::npos);
+}
+
+TEST(Cli, InvalidGraphExitsTwoWithPlaces) {
+  const std::string dir = rwtest::temp_dir("cli-invalid");
+  const std::string file = rwtest::write_file(dir, "bad.yaml",
+                                              "nodes:\n"
+                                              "  - name: c\n"
+                                              "    type: example.counter\n"
+                                              "    options: {count: x}\n"
+                                              "  - name: s\n"
+                                              "    type: example.scal\n");
+  for (const char* cmd : {"validate ", "run "}) {
+    Result r = run(cmd + file);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("bad.yaml:4:"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("bad.yaml:6:"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("2 problems"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(run("validate " + dir + "/missing.yaml").code, 2);
+}
+
+TEST(Cli, ValidGraphValidates) {
+  const std::string dir = rwtest::temp_dir("cli-valid");
+  Result r = run("validate " + counter_graph(dir));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("valid (2 nodes"), std::string::npos);
+}
+
+TEST(Cli, FailingNodeExitsOneAndSinksFlush) {
+  const std::string dir = rwtest::temp_dir("cli-fail");
+  const std::string file = rwtest::write_file(dir, "g.yaml",
+                                              "nodes:\n"
+                                              "  - name: c\n"
+                                              "    type: example.counter\n"
+                                              "    outputs: {OUT: v}\n"
+                                              "  - name: boom\n"
+                                              "    type: example.fault\n"
+                                              "    options: {at: 2, mode: throw}\n"
+                                              "    inputs: {IN: v}\n"
+                                              "    outputs: {OUT: w}\n"
+                                              "  - name: rec\n"
+                                              "    type: example.record\n"
+                                              "    inputs: {IN: w}\n");
+  Result r = run("run " + file + " --out " + dir + "/out");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("node 'boom'"), std::string::npos) << r.output;
+  EXPECT_NE(rwtest::read_file(dir + "/out/values.txt").find("# closed"), std::string::npos);
+}
+
+TEST(Cli, PluginsDescribesATypeLikeInspect) {
+  Result r = run("plugins example.counter");
+  ASSERT_EQ(r.code, 0);
+  EXPECT_NE(r.output.find("Options:"), std::string::npos);
+  EXPECT_NE(r.output.find("rate_hz"), std::string::npos);
+  EXPECT_NE(r.output.find("default 10 "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[0.001 to 1000000]"), std::string::npos) << r.output;
+  Result all = run("plugins");
+  EXPECT_NE(all.output.find("example.scale"), std::string::npos);
+  Result json = run("plugins --json");
+  EXPECT_NE(json.output.find("\"search_path\""), std::string::npos);
+}
+
+TEST(Cli, InterruptStopsCleanly) {
+  const std::string dir = rwtest::temp_dir("cli-sigint");
+  const std::string file = counter_graph(dir);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out = dir + "/out";
+    freopen("/dev/null", "w", stderr);
+    execl(kRoadwork.c_str(), "roadwork", "run", file.c_str(), "--set", "count=2000000000", "--out", out.c_str(),
+          "--realtime", "--speed", "0", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the run has started writing, then interrupt it.
+  for (int i = 0; i < 100 && !std::filesystem::exists(dir + "/out/values.txt"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::string values = rwtest::read_file(dir + "/out/values.txt");
+  EXPECT_NE(values.find("# closed"), std::string::npos) << "sinks flush and close on Ctrl-C";
+}
