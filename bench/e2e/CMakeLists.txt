@@ -1,0 +1,2 @@
+# bench_e2e: end-to-end replay throughput, per-node latency and long-drive memory of whole graphs.
+configure_file(e2e_bench.py ${PROJECT_BINARY_DIR}/bin/bench_e2e COPYONLY)

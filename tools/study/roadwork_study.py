@@ -1,0 +1,314 @@
+#!/usr/bin/python3
+"""roadwork study: the paper-style accuracy study on the simulator's scenario suite.
+
+Runs every scenario at each speed (LiDAR noise fixed at the reference value) and at each noise
+(speed fixed at the reference value), once per detector graph, evaluates each run with
+`roadwork eval --json` and writes into the output folder:
+
+  study.md            the paper-style table (mean +- SD, max, sites found, false sites) per
+                      detector and condition, and per scenario
+  study.csv           the same, one row per detector/speed/noise
+  study.json          everything, including each run's eval output
+  error_vs_speed.png  mean (SD bars) and max error against speed, one line per detector
+  error_vs_noise.png  the same against LiDAR noise
+  runs/<detector>/<scenario>/v<speed>_n<noise>/  each run's outputs, eval.json and map.png
+
+Example:
+  roadwork study --out out/study                     # full suite, oracle and embedded model
+  roadwork study --detectors oracle --speeds 50 --noises 0.10 --scenarios scenarios/a.yaml
+"""
+
+import argparse
+import concurrent.futures
+import csv
+import glob
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+DEFAULT_DETECTORS = ["oracle=graphs/sim_oracle.yaml", "model=graphs/sim_demo.yaml"]
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="roadwork study", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__.split("\n\n", 1)[1])
+    p.add_argument("--out", default="out/study", help="output folder (default out/study)")
+    p.add_argument("--bin", default=None, help="folder holding roadwork and roadwork-eval (default: this script's)")
+    p.add_argument("--detectors", nargs="+", default=DEFAULT_DETECTORS,
+                   help="NAME=GRAPH pairs, or just names out of: oracle, model (default both)")
+    p.add_argument("--scenarios", nargs="+", default=None,
+                   help="scenario files (default: the suite, scenarios/*.yaml without long drives)")
+    p.add_argument("--speeds", default="30,50,80,100", help="km/h, comma separated (default 30,50,80,100)")
+    p.add_argument("--noises", default="0.05,0.10,0.20", help="LiDAR noise in m (default 0.05,0.10,0.20)")
+    p.add_argument("--reference-speed", type=float, default=50.0, help="speed of the noise sweep (km/h)")
+    p.add_argument("--reference-noise", type=float, default=0.10, help="noise of the speed sweep (m)")
+    p.add_argument("--scenario-param", default="scenario", help="graph parameter naming the scenario")
+    p.add_argument("--speed-param", default="speed_kmh", help="graph parameter for the speed")
+    p.add_argument("--noise-param", default="noise_m", help="graph parameter for the LiDAR noise")
+    p.add_argument("--set", action="append", default=[], metavar="K=V", help="extra --set for every run")
+    p.add_argument("--jobs", type=int, default=1, help="runs in parallel (default 1)")
+    p.add_argument("--resume", action="store_true", help="keep runs whose eval.json exists")
+    p.add_argument("--keep-outputs", action="store_true", help="keep videos and PNG frames of each run")
+    return p.parse_args(argv)
+
+
+def floats(text):
+    return [float(x) for x in text.split(",") if x.strip()]
+
+
+def find_bin(args):
+    here = os.path.dirname(os.path.realpath(__file__))
+    for d in ([args.bin] if args.bin else []) + [here, os.path.join(os.getcwd(), "build", "bin")]:
+        if d and os.path.exists(os.path.join(d, "roadwork")) and os.path.exists(os.path.join(d, "roadwork-eval")):
+            return d
+    sys.exit("roadwork study: cannot find roadwork and roadwork-eval (use --bin DIR)")
+
+
+def detectors(args):
+    known = dict(d.split("=", 1) for d in DEFAULT_DETECTORS)
+    out = []
+    for d in args.detectors:
+        name, graph = d.split("=", 1) if "=" in d else (d, known.get(d))
+        if not graph:
+            sys.exit("roadwork study: unknown detector '%s' (give NAME=GRAPH)" % d)
+        if not os.path.exists(graph):
+            sys.exit("roadwork study: graph file '%s' not found" % graph)
+        out.append((name, graph))
+    return out
+
+
+def suite():
+    """Scenario files of the suite: short drives only (long ones are for the memory benchmark)."""
+    files = sorted(glob.glob("scenarios/*.yaml"))
+    return [f for f in files if "long" not in os.path.basename(f)]
+
+
+def fmt(x, digits=3):
+    return "n/a" if x is None else ("%.*f" % (digits, x))
+
+
+def stats(errors):
+    if not errors:
+        return {"points": 0, "mean": None, "sd": None, "max": None}
+    n = len(errors)
+    mean = sum(errors) / n
+    sd = math.sqrt(sum((e - mean) ** 2 for e in errors) / (n - 1)) if n > 1 else 0.0
+    return {"points": n, "mean": mean, "sd": sd, "max": max(errors)}
+
+
+class Run:
+    def __init__(self, detector, graph, scenario, speed, noise, out_root):
+        self.detector, self.graph, self.scenario, self.speed, self.noise = detector, graph, scenario, speed, noise
+        stem = os.path.splitext(os.path.basename(scenario))[0]
+        self.stem = stem
+        self.dir = os.path.join(out_root, "runs", detector, stem, "v%g_n%g" % (speed, noise))
+        self.eval = None
+        self.stats = None
+        self.error = None
+        self.wall_s = None
+
+
+def execute(run, args, bindir):
+    eval_path = os.path.join(run.dir, "eval.json")
+    if args.resume and os.path.exists(eval_path):
+        with open(eval_path) as f:
+            run.eval = json.load(f)
+        stats_path = os.path.join(run.dir, "stats.json")
+        if os.path.exists(stats_path):
+            with open(stats_path) as f:
+                run.stats = json.load(f)
+        return run
+    if os.path.exists(run.dir):
+        shutil.rmtree(run.dir)
+    os.makedirs(run.dir)
+    cmd = [os.path.join(bindir, "roadwork"), "run", run.graph, "--quiet", "--out", run.dir,
+           "--set", "%s=%s" % (args.scenario_param, os.path.abspath(run.scenario)),
+           "--set", "%s=%g" % (args.speed_param, run.speed),
+           "--set", "%s=%g" % (args.noise_param, run.noise)]
+    for s in args.set:
+        cmd += ["--set", s]
+    t0 = time.time()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    run.wall_s = time.time() - t0
+    with open(os.path.join(run.dir, "run.log"), "w") as f:
+        f.write(" ".join(cmd) + "\n" + r.stdout + r.stderr)
+    if r.returncode != 0:
+        run.error = "roadwork run exit %d: %s" % (r.returncode, (r.stderr.strip().splitlines() or [""])[-1])
+        return run
+    stats_path = os.path.join(run.dir, "stats.json")
+    if os.path.exists(stats_path):
+        with open(stats_path) as f:
+            run.stats = json.load(f)
+    e = subprocess.run([os.path.join(bindir, "roadwork-eval"), "--truth", os.path.join(run.dir, "truth.geojson"),
+                        "--detected", os.path.join(run.dir, "roadworks.geojson"), "--json",
+                        "--map", os.path.join(run.dir, "map.png")], capture_output=True, text=True)
+    if e.returncode != 0:
+        run.error = "roadwork eval exit %d: %s" % (e.returncode, e.stderr.strip())
+        return run
+    run.eval = json.loads(e.stdout)
+    with open(eval_path, "w") as f:
+        json.dump(run.eval, f, indent=2)
+    if not args.keep_outputs:
+        for name in os.listdir(run.dir):
+            path = os.path.join(run.dir, name)
+            if name.endswith(".avi"):
+                os.remove(path)
+            elif os.path.isdir(path):
+                shutil.rmtree(path)
+    return run
+
+
+def summarize(runs):
+    """Pools the points of all scenarios of one detector/speed/noise condition."""
+    groups = {}
+    for r in runs:
+        groups.setdefault((r.detector, r.speed, r.noise), []).append(r)
+    rows = []
+    for (det, speed, noise), rs in sorted(groups.items()):
+        errors, truth, found, false, missed, failed = [], 0, 0, 0, [], []
+        frames, wall = 0, 0.0
+        for r in rs:
+            if r.eval is None:
+                failed.append(r.stem)
+                continue
+            for s in r.eval["sites"]:
+                errors += [s["errors_m"]["start"], s["errors_m"]["end"], s["errors_m"]["far_corner"]]
+            truth += r.eval["sites_truth"]
+            found += r.eval["sites_found"]
+            false += r.eval["sites_false"]
+            missed += ["%s:%s" % (r.stem, m["name"] or m["site_id"]) for m in r.eval["missed_sites"]]
+            if r.stats:
+                frames += r.stats.get("frames", 0)
+                wall += r.stats.get("wall_s", 0.0)
+        st = stats(errors)
+        rows.append({"detector": det, "speed_kmh": speed, "noise_m": noise, "runs": len(rs), "failed_runs": failed,
+                     "points": st["points"], "mean_error_m": st["mean"], "sd_error_m": st["sd"],
+                     "max_error_m": st["max"], "sites_truth": truth, "sites_found": found, "sites_false": false,
+                     "missed": missed, "frames_per_s": frames / wall if wall > 0 else None})
+    return rows
+
+
+def write_table(rows, runs, out, args, elapsed):
+    lines = ["# Accuracy study", "",
+             "Start, end and far-corner errors pooled over the scenarios of each condition (`roadwork eval`).",
+             "Speed sweep at %g cm LiDAR noise, noise sweep at %g km/h." % (args.reference_noise * 100, args.reference_speed),
+             "", "| detector | speed km/h | noise cm | points | mean ± SD (m) | max (m) | sites found | false sites | frames/s |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        ms = "n/a" if r["mean_error_m"] is None else "%.3f ± %.3f" % (r["mean_error_m"], r["sd_error_m"])
+        lines.append("| %s | %g | %g | %d | %s | %s | %d / %d | %d | %s |" % (
+            r["detector"], r["speed_kmh"], r["noise_m"] * 100, r["points"], ms, fmt(r["max_error_m"]),
+            r["sites_found"], r["sites_truth"], r["sites_false"], fmt(r["frames_per_s"], 1)))
+    failed = [r for r in runs if r.error]
+    if any(r["missed"] for r in rows):
+        lines += ["", "Missed sites:", ""]
+        for r in rows:
+            if r["missed"]:
+                lines.append("- %s %g km/h %g cm: %s" % (r["detector"], r["speed_kmh"], r["noise_m"] * 100,
+                                                         ", ".join(r["missed"])))
+    lines += ["", "## Per scenario", "", "| detector | scenario | speed km/h | noise cm | mean (m) | max (m) | found | false |",
+              "|---|---|---|---|---|---|---|---|"]
+    for r in sorted(runs, key=lambda r: (r.detector, r.stem, r.speed, r.noise)):
+        if r.eval is None:
+            lines.append("| %s | %s | %g | %g | failed | | | |" % (r.detector, r.stem, r.speed, r.noise * 100))
+            continue
+        e = r.eval
+        lines.append("| %s | %s | %g | %g | %s | %s | %d / %d | %d |" % (
+            r.detector, r.stem, r.speed, r.noise * 100, fmt(e["mean_error_m"]), fmt(e["max_error_m"]),
+            e["sites_found"], e["sites_truth"], e["sites_false"]))
+    if failed:
+        lines += ["", "## Failed runs", ""] + ["- %s: %s" % (r.dir, r.error) for r in failed]
+    lines += ["", "%d runs in %.0f s." % (len(runs), elapsed), ""]
+    with open(os.path.join(out, "study.md"), "w") as f:
+        f.write("\n".join(lines))
+    with open(os.path.join(out, "study.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["detector", "speed_kmh", "noise_m", "points", "mean_error_m", "sd_error_m", "max_error_m",
+                    "sites_truth", "sites_found", "sites_false", "frames_per_s"])
+        for r in rows:
+            w.writerow([r[k] for k in ["detector", "speed_kmh", "noise_m", "points", "mean_error_m", "sd_error_m",
+                                       "max_error_m", "sites_truth", "sites_found", "sites_false", "frames_per_s"]])
+    with open(os.path.join(out, "study.json"), "w") as f:
+        json.dump({"conditions": rows,
+                   "runs": [{"detector": r.detector, "scenario": r.scenario, "speed_kmh": r.speed, "noise_m": r.noise,
+                             "dir": r.dir, "error": r.error, "eval": r.eval,
+                             "frames_per_s": (r.stats or {}).get("frames_per_s")} for r in runs]}, f, indent=2)
+
+
+def plot(rows, out, args):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    def one(key, fixed_key, fixed_value, xlabel, scale, name, title):
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        for det in sorted({r["detector"] for r in rows}):
+            pts = sorted((r[key] * scale, r) for r in rows
+                         if r["detector"] == det and abs(r[fixed_key] - fixed_value) < 1e-9 and r["points"] > 0)
+            if not pts:
+                continue
+            xs = [x for x, _ in pts]
+            line = ax.errorbar(xs, [r["mean_error_m"] for _, r in pts], yerr=[r["sd_error_m"] for _, r in pts],
+                               marker="o", capsize=4, label="%s mean ± SD" % det)
+            ax.plot(xs, [r["max_error_m"] for _, r in pts], linestyle="--", marker="x", color=line[0].get_color(),
+                    label="%s max" % det)
+        ax.axhline(0.15, color="grey", linewidth=0.8, linestyle=":", label="target mean 0.15 m")
+        ax.axhline(0.32, color="black", linewidth=0.8, linestyle="-.", label="paper mean 0.32 m")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("error of start/end/far corner (m)")
+        ax.set_title(title)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, name), dpi=120)
+        plt.close(fig)
+
+    one("speed_kmh", "noise_m", args.reference_noise, "speed (km/h)", 1.0, "error_vs_speed.png",
+        "Localization error vs speed (LiDAR noise %g cm)" % (args.reference_noise * 100))
+    one("noise_m", "speed_kmh", args.reference_speed, "LiDAR contour noise (cm)", 100.0, "error_vs_noise.png",
+        "Localization error vs LiDAR noise (%g km/h)" % args.reference_speed)
+
+
+def main(argv):
+    args = parse_args(argv)
+    bindir = find_bin(args)
+    dets = detectors(args)
+    scenarios = args.scenarios or suite()
+    if not scenarios:
+        sys.exit("roadwork study: no scenarios (run from the source tree or pass --scenarios)")
+    for s in scenarios:
+        if not os.path.exists(s):
+            sys.exit("roadwork study: scenario '%s' not found" % s)
+    speeds, noises = floats(args.speeds), floats(args.noises)
+    conditions = [(v, args.reference_noise) for v in speeds]
+    conditions += [(args.reference_speed, n) for n in noises if (args.reference_speed, n) not in conditions]
+    os.makedirs(args.out, exist_ok=True)
+    runs = [Run(d, g, s, v, n, args.out) for d, g in dets for s in scenarios for v, n in conditions]
+    print("roadwork study: %d runs (%d detectors x %d scenarios x %d conditions), %d in parallel"
+          % (len(runs), len(dets), len(scenarios), len(conditions), args.jobs), flush=True)
+    t0 = time.time()
+    done = 0
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        for r in pool.map(lambda r: execute(r, args, bindir), runs):
+            done += 1
+            what = r.error or ("mean %s m, max %s m, %d/%d sites, %d false" % (
+                fmt(r.eval["mean_error_m"]), fmt(r.eval["max_error_m"]), r.eval["sites_found"],
+                r.eval["sites_truth"], r.eval["sites_false"]))
+            print("[%d/%d] %s %s %g km/h %g cm: %s" % (done, len(runs), r.detector, r.stem, r.speed, r.noise * 100, what),
+                  flush=True)
+    rows = summarize(runs)
+    write_table(rows, runs, args.out, args, time.time() - t0)
+    plot(rows, args.out, args)
+    with open(os.path.join(args.out, "study.md")) as f:
+        print(f.read().split("## Per scenario")[0])
+    print("roadwork study: results in %s" % args.out)
+    return 1 if any(r.error for r in runs) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
