@@ -1,0 +1,3 @@
+roadwork_add_benchmark(scheduler SOURCES bench_scheduler.cpp LIBRARIES roadwork_core)
+target_include_directories(bench_scheduler PRIVATE ${PROJECT_SOURCE_DIR}/plugins/examples/basic)
+add_dependencies(bench_scheduler roadwork_examples)
