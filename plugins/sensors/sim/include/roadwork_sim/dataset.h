@@ -1,0 +1,39 @@
+// Detector training data from simulated drives (`roadwork-sim render-dataset`): JPEG frames and
+// YOLO labels of the roadwork objects visible within 50 m, with randomised appearance per
+// (scenario, speed, seed), and a chosen share of background frames (distractors only).
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace roadwork::sim {
+
+struct DatasetOptions {
+  std::string out_dir;
+  std::vector<std::string> scenarios;
+  std::vector<double> speeds_kmh{30, 50, 80};
+  int every = 10;                   // every N-th camera frame
+  std::int64_t seed = 0;            // variation seed (appearance, jitter, scenery, distractors)
+  int width = 640, height = 352;    // output size; 0 = the camera's full size
+  double background_fraction = -1;  // share of background frames to keep; < 0 keeps all
+  double max_distance_m = 50.0;     // label objects up to this distance
+  double min_visible = 0.3;         // and at least this share visible
+  double min_box_px = 4.0;          // box side at the output size
+  int jpeg_quality = 92;
+  bool variation = true;
+};
+
+struct DatasetStats {
+  int frames = 0;
+  int labelled = 0;
+  int background = 0;
+  int background_dropped = 0;
+  int labels[4] = {0, 0, 0, 0};
+};
+
+// Renders the dataset; returns false with `error` set on a bad scenario or an unwritable folder.
+bool render_dataset(const DatasetOptions& options, DatasetStats* stats, std::string* error, std::ostream& log);
+
+}  // namespace roadwork::sim
