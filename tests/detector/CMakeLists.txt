@@ -2,6 +2,12 @@
 # Python tools (export consistency, Ultralytics conversion, a training smoke run).
 roadwork_add_test(detector_yolo_opencv_test LABEL detector
   SOURCES yolo_opencv_test.cpp
-  LIBRARIES roadwork_yolo_common)
+  LIBRARIES roadwork_yolo_common opencv_imgcodecs)
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/tests/detector)
 
+
+if(TARGET roadwork_yolo_torch_backend)
+  roadwork_add_test(detector_yolo_torch_test LABEL detector
+    SOURCES yolo_torch_test.cpp
+    LIBRARIES roadwork_yolo_torch_backend opencv_imgcodecs)
+endif()

@@ -33,7 +33,7 @@ inline cv::Mat test_picture(int width = 1820, int height = 940) {
     cv::rectangle(m, cv::Rect(x, y, w, h), c, cv::FILLED);
   }
   cv::Mat noise(m.size(), CV_8UC3);
-  rng.fill(noise, cv::RNG::UNIFORM, 0, 24);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 120);
   m += noise;
   return m;
 }
@@ -58,6 +58,27 @@ inline void expect_same_detections(const Detections& a, const Detections& b, dou
     EXPECT_NEAR(x.box.y0, y.box.y0, tol) << "box " << i;
     EXPECT_NEAR(x.box.x1, y.box.x1, tol) << "box " << i;
     EXPECT_NEAR(x.box.y1, y.box.y1, tol) << "box " << i;
+  }
+}
+
+// Decoded candidates before NMS, in anchor order (level, row, column) for either layout.
+inline std::vector<yolo::Candidate> candidates(yolo::Detector& d, const cv::Mat& img, float threshold) {
+  const cv::Mat blob = yolo::make_input_blob(img, true, d.letterbox_for(img.cols, img.rows));
+  std::vector<yolo::Tensor> out;
+  const Status s = d.infer(blob, &out);
+  EXPECT_TRUE(s.is_ok()) << s.to_string();
+  return yolo::decode(out, d.layout(), std::vector<float>(d.layout().num_classes, threshold));
+}
+
+inline void expect_same_candidates(const std::vector<yolo::Candidate>& a, const std::vector<yolo::Candidate>& b, double tol) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].model_class, b[i].model_class) << "candidate " << i;
+    EXPECT_NEAR(a[i].score, b[i].score, 1e-5) << "candidate " << i;
+    EXPECT_NEAR(a[i].box.x0, b[i].box.x0, tol) << "candidate " << i;
+    EXPECT_NEAR(a[i].box.y0, b[i].box.y0, tol) << "candidate " << i;
+    EXPECT_NEAR(a[i].box.x1, b[i].box.x1, tol) << "candidate " << i;
+    EXPECT_NEAR(a[i].box.y1, b[i].box.y1, tol) << "candidate " << i;
   }
 }
 

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "detector_test_util.h"
 #include "fake_context.h"
 #include "roadwork_yolo/class_names.h"
@@ -208,32 +210,62 @@ TEST(Layout, RawMapsInAnyOrderDecodeTheSame) {
   }
 }
 
-TEST(Layout, DecodedAndRawExportsGiveTheSameBoxes) {
-  const cv::Mat img = test_picture();
-  const Detections a = detect(data_path("tiny.onnx"), img, 0.6f);
-  const Detections b = detect(data_path("tiny_raw.onnx"), img, 0.6f);
-  ASSERT_GT(a.items.size(), 20u) << "the fixture model should produce many boxes";
-  expect_same_detections(a, b, 1e-3);
-  for (const auto& d : a.items) {
-    EXPECT_GE(d.box.x0, 0.0);
-    EXPECT_LE(d.box.x1, 1820.0);
-    EXPECT_LE(d.box.y1, 940.0);
-    EXPECT_GE(d.score, 0.6f);
-  }
+std::vector<yolo::Candidate> candidates_of(const std::string& model, const cv::Mat& img, float thr) {
+  Detector d;
+  Status s = open_detector(d, config_for(model, thr));
+  EXPECT_TRUE(s.is_ok()) << s.to_string();
+  return candidates(d, img, thr);
 }
 
-TEST(Layout, ConvertedUltralyticsExportGivesTheSameBoxesAsRaw) {
-  // The project's converter turns the Ultralytics-style export of the fixture weights into raw maps.
-  const std::string converted = build_path("tiny_converted.onnx");
-  std::remove(converted.c_str());
-  const std::string cmd = "/usr/bin/python3 " + std::string(ROADWORK_SOURCE_DIR) + "/tools/detector/convert_ultralytics.py " +
-                          data_path("tiny_ultralytics.onnx") + " " + converted + " > /dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+TEST(Layout, DecodedAndRawExportsDecodeTheSameCandidates) {
   const cv::Mat img = test_picture();
-  const Detections a = detect(data_path("tiny_raw.onnx"), img, 0.6f);
-  const Detections b = detect(converted, img, 0.6f);
-  ASSERT_GT(a.items.size(), 20u);
+  const auto a = candidates_of(data_path("tiny.onnx"), img, 0.6f);
+  const auto b = candidates_of(data_path("tiny_raw.onnx"), img, 0.6f);
+  ASSERT_GT(a.size(), 100u) << "the fixture model should produce many candidates";
+  expect_same_candidates(a, b, 1e-3);
+}
+
+std::string convert_ultralytics(const std::string& src, const std::string& dst) {
+  std::remove(dst.c_str());
+  const std::string cmd = "/usr/bin/python3 " + std::string(ROADWORK_SOURCE_DIR) + "/tools/detector/convert_ultralytics.py " +
+                          src + " " + dst + " > /dev/null";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return dst;
+}
+
+TEST(Layout, ConvertedUltralyticsExportDecodesLikeTheRawExport) {
+  // The project's converter turns the Ultralytics-style export of the fixture weights into raw maps.
+  const std::string converted = convert_ultralytics(data_path("tiny_ultralytics.onnx"), build_path("tiny_converted.onnx"));
+  const cv::Mat img = test_picture();
+  const auto a = candidates_of(data_path("tiny_raw.onnx"), img, 0.6f);
+  const auto b = candidates_of(converted, img, 0.6f);
+  ASSERT_GT(a.size(), 100u);
+  expect_same_candidates(a, b, 1e-3);
+}
+
+// The trained model in models/, shipped in all forms: whole detection lists must agree.
+TEST(ShippedModel, LoadsThroughThePluginWithMetadata) {
+  Detector d;
+  Status s = open_detector(d, config_for(model_path("roadwork_yolo.onnx")));
+  ASSERT_TRUE(s.is_ok()) << s.to_string();
+  EXPECT_EQ(d.layout().layout, yolo::Layout::kDecoded);
+  EXPECT_EQ(d.model_class_names(), (std::vector<std::string>{"barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"}));
+  EXPECT_EQ(d.model_info().metadata.at("imgsz"), "[352, 640]");
+  yolo::OnnxInfo info;
+  ASSERT_TRUE(yolo::read_onnx_info(model_path("roadwork_yolo.onnx"), &info).is_ok());
+  EXPECT_EQ(info.inputs[0].dims, (std::vector<std::int64_t>{1, 3, 352, 640}));
+}
+
+TEST(ShippedModel, DecodedRawAndConvertedFormsGiveTheSameBoxes) {
+  const cv::Mat img = cv::imread(data_path("sim_frame.jpg"));
+  ASSERT_FALSE(img.empty());
+  const Detections a = detect(model_path("roadwork_yolo.onnx"), img, 0.05f);
+  const Detections b = detect(model_path("roadwork_yolo_raw.onnx"), img, 0.05f);
+  const std::string converted = convert_ultralytics(model_path("roadwork_yolo_ultralytics.onnx"), build_path("shipped_converted.onnx"));
+  const Detections c = detect(converted, img, 0.05f);
+  ASSERT_GT(a.items.size(), 3u);
   expect_same_detections(a, b, 1e-3);
+  expect_same_detections(b, c, 1e-3);
 }
 
 TEST(Layout, UnconvertedUltralyticsExportIsRejectedWithAHint) {

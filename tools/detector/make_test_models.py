@@ -2,7 +2,9 @@
 """Writes the small fixture models of tests/detector/data: one set of random (seeded) weights of a
 narrow network exported in every form (decoded, raw, Ultralytics-style, TorchScript), plus a
 model whose output fits no YOLO layout. Class biases are set so that scores spread over 0..1 and
-the layout comparisons see many boxes."""
+the layout comparisons see many candidates. (Untrained, the network scores large areas almost
+identically, so the tests compare these fixtures box by box before NMS, where ties cannot
+reorder anything, and compare whole detection lists on the trained model in models/.)"""
 import argparse
 import os
 import sys

@@ -8,6 +8,12 @@ if(NOT Torch_FOUND)
   message(STATUS "detector.yolo_torch: LibTorch not found, plugin skipped (apt install libtorch-dev)")
   return()
 endif()
+# Torch's imported targets are directory-scoped; the tests, the benchmark and the evaluation tool
+# link the backend from other folders, so make them visible project-wide.
+get_property(_torch_targets DIRECTORY PROPERTY IMPORTED_TARGETS)
+foreach(_t ${_torch_targets})
+  set_target_properties(${_t} PROPERTIES IMPORTED_GLOBAL TRUE)
+endforeach()
 # The backend as a static library so the tests, the benchmark and the evaluation tool use it too.
 add_library(roadwork_yolo_torch_backend STATIC torch_backend.cpp)
 target_include_directories(roadwork_yolo_torch_backend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
