@@ -1,0 +1,66 @@
+// The ego path: a bounded trail of vehicle positions with their odometer readings, and a local
+// road frame (direction, lateral offset) that follows the trail behind the vehicle and a
+// constant-curvature arc ahead of it.
+#pragma once
+
+#include <vector>
+
+#include <roadwork/messages.h>
+
+namespace roadwork::aggregation {
+
+class DrivenPath {
+ public:
+  // `spacing`: a new trail point after this many metres; `max_points`: hard bound on memory.
+  explicit DrivenPath(double spacing = 0.5, size_t max_points = 8192)
+      : spacing_(spacing), max_points_(max_points) {}
+
+  // A vehicle pose; the odometer advances by the distance to the previous pose.
+  void add(const Pose2& pose);
+  double odometer() const { return odometer_; }
+  const Pose2& pose() const { return pose_; }
+  bool has_pose() const { return has_pose_; }
+  // Trail points (oldest first) and their odometer readings. The last point is the latest pose.
+  const Polyline& points() const { return points_; }
+  const std::vector<double>& odometers() const { return odo_; }
+  // Trail points from the one at or just before `odometer_from` on (for a site's driving frame).
+  Polyline slice_from(double odometer_from) const;
+  // Drops trail points older than `odometer_value` (at least two points stay).
+  void prune_before(double odometer_value);
+
+ private:
+  double spacing_;
+  size_t max_points_;
+  Polyline points_;
+  std::vector<double> odo_;
+  Pose2 pose_;
+  bool has_pose_ = false;
+  double odometer_ = 0.0;
+};
+
+// Where a point lies relative to the road: the road's unit direction there, and the point's
+// signed lateral offset from the driven line (positive to the left of the driving direction).
+struct RoadPoint {
+  Vec2 tangent{1, 0};
+  double lateral = 0.0;
+};
+
+// Road frame for one firing: the trail for what is behind or beside the vehicle, an arc of the
+// current curvature (yaw rate / speed) for what is ahead.
+class RoadModel {
+ public:
+  void set(const DrivenPath* path, const Pose2& pose, double curvature) {
+    path_ = path;
+    pose_ = pose;
+    curvature_ = curvature;
+  }
+  double curvature() const { return curvature_; }
+  RoadPoint locate(const Vec2& p) const;
+
+ private:
+  const DrivenPath* path_ = nullptr;
+  Pose2 pose_;
+  double curvature_ = 0.0;
+};
+
+}  // namespace roadwork::aggregation

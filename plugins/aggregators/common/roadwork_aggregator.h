@@ -1,0 +1,127 @@
+// The roadwork aggregation engine shared by aggregator.paper and aggregator.curve_aware
+// (DESIGN §4.6). The grouping rule is the only difference between the two.
+//
+// Hierarchy: site -> objects (by ECU id, re-appearing ids folded into one object) -> averaged
+// contour points in the local world frame. A confirmed object joins every site it is compatible
+// with (some object of the site within the class-pair gaps); joining several merges them (a site
+// that had split in two). Objects are kept in site order along the drive; the first object
+// contributes its full contour to the outline, later ones their last point (the one farthest
+// along the drive, on the traffic side). A site inside another's hull is dropped. A site is
+// finished after `finish_distance` driven without one of its objects being detected, and at the
+// end of the drive.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+#include <roadwork/messages.h>
+
+#include "driven_path.h"
+#include "grouping.h"
+#include "object_points.h"
+
+namespace roadwork::aggregation {
+
+enum class LaterPoints { kLast, kFull };
+
+struct AggregatorParams {
+  GapParams gaps;
+  PointParams points;
+  double finish_distance = 50.0;    // m driven without a detected site object
+  LaterPoints later_points = LaterPoints::kLast;
+  double duplicate_radius = 0.3;    // m; a new id whose points lie on an object's points ...
+  double duplicate_overlap = 0.5;   // ... in more than this share is that object again
+  double ghost_max_distance = 12.0; // m beyond the site's last object a ghost may reach
+  double view_half_angle_deg = 30.0;  // camera's horizontal half field of view, for ghosts
+  bool remove_contained = true;
+  double retire_after_s = 5.0;      // ids of finished sites are ignored until unseen this long
+  double forget_after_s = 2.0;      // unassigned objects unseen this long are dropped
+  double trail_margin = 60.0;       // m of trail kept before the oldest open site
+};
+
+// Counters for tests and the memory benchmark.
+struct AggregatorStats {
+  size_t objects = 0;
+  size_t sites = 0;
+  size_t aliases = 0;
+  size_t retired = 0;
+  size_t trail_points = 0;
+};
+
+class RoadworkAggregator {
+ public:
+  RoadworkAggregator(const AggregatorParams& params, std::unique_ptr<GroupingRule> rule);
+
+  // One firing. `odom` (speed, yaw rate) and `origin` may be null. `active` receives every open
+  // site, `finished` the sites finished in this firing (possibly none).
+  void update(Timestamp t, const TrackedObjects& tracked, const Odometry* odom, const GeoOrigin* origin,
+              Roadworks* active, Roadworks* finished);
+  // End of the drive: every open site, finished with close_reason "end_of_drive".
+  void finish_all(Roadworks* finished);
+
+  AggregatorStats stats() const;
+  const GroupingRule& rule() const { return *rule_; }
+
+ private:
+  struct ObjectState {
+    std::uint32_t key = 0;
+    std::vector<std::uint32_t> ecu_ids;
+    int class_id = -1;
+    ObjectPoints points;
+    Timestamp first_seen = 0;
+    Timestamp last_seen = 0;
+    bool confirmed = false;
+    std::uint64_t site = 0;  // 0: in no site yet
+    bool absorbed = false;   // belonged to a site inside another: kept for its ids only
+    // Position along the drive (odometer metres) and the local driving frame at the object.
+    double s = 0.0;
+    Vec2 frame_origin{0, 0};
+    Vec2 frame_dir{1, 0};
+    bool s_alongside = false;  // s measured while the vehicle was beside the object
+  };
+
+  struct Site {
+    std::uint64_t id = 0;
+    std::vector<std::uint32_t> members;   // object keys in site order
+    std::vector<std::uint32_t> absorbed;  // keys of objects of removed contained sites
+    double created_odo = 0.0;
+    double last_activity_odo = 0.0;
+    bool dirty = true;
+    Roadwork msg;  // cached message form (without ghosts)
+  };
+
+  std::uint32_t resolve(const TrackedObject& o, Timestamp t);
+  std::uint32_t find_duplicate(const Polyline& contour) const;
+  void place(ObjectState& st, bool alongside_only);
+  void assign(std::uint32_t key);
+  void merge_into(Site& target, Site& other);
+  void sort_members(Site& site);
+  void remove_contained_sites();
+  void rebuild(Site& site);
+  Vec2 later_point(const ObjectState& st) const;
+  Polyline ordered_points(const ObjectState& st) const;
+  void add_ghosts(const Site& site, Roadwork* out) const;
+  void finish(Site& site, const char* reason, Timestamp t, Roadworks* finished);
+  void prune(Timestamp t);
+
+  AggregatorParams params_;
+  std::unique_ptr<GroupingRule> rule_;
+  DrivenPath path_;
+  std::map<std::uint32_t, ObjectState> objects_;
+  std::map<std::uint64_t, Site> sites_;
+  std::unordered_map<std::uint32_t, std::uint32_t> alias_;     // ECU id -> object key
+  std::unordered_map<std::uint32_t, Timestamp> retired_;       // ECU id -> last seen
+  std::uint32_t next_key_ = 1;
+  std::uint64_t next_site_ = 1;
+  bool has_origin_ = false;
+  GeoOrigin origin_;
+  Timestamp last_t_ = 0;
+  bool membership_changed_ = false;
+  std::vector<std::uint32_t> pending_;
+  std::vector<size_t> order_;
+};
+
+}  // namespace roadwork::aggregation

@@ -1,0 +1,1 @@
+roadwork_add_plugin(roadwork_aggregator_curve_aware SOURCES curve_aware_node.cpp LIBRARIES roadwork_aggregation_core)

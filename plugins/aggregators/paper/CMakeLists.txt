@@ -1,0 +1,1 @@
+roadwork_add_plugin(roadwork_aggregator_paper SOURCES paper_node.cpp LIBRARIES roadwork_aggregation_core)

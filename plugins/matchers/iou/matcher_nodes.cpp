@@ -1,0 +1,99 @@
+// matcher.paper and matcher.hungarian: CNN boxes x contour boxes -> matched LiDAR objects.
+#include <string>
+
+#include <roadwork/plugin.h>
+
+#include "box_matching.h"
+
+namespace {
+
+using roadwork::Context;
+using roadwork::Contract;
+using roadwork::OpenContext;
+using roadwork::Status;
+namespace m = roadwork::matching;
+
+void common_contract(Contract& c, const char* default_iou_kind) {
+  c.input<roadwork::Detections>("DETECTIONS").sync().describe("CNN boxes, stamped with the LiDAR time");
+  c.input<roadwork::ContourBoxes>("CONTOURS").sync().describe("contour boxes, stamped with the LiDAR time");
+  c.output<roadwork::Matches>("MATCHES").describe("matched LiDAR objects, one packet per firing");
+  c.option_double("iou_threshold", 0.5).range(0.0, 1.0).describe("a match needs IoU above this");
+  c.option_string("iou_kind", default_iou_kind).one_of({"full", "width"}).describe(
+      "full: box IoU (paper); width: horizontal extents only (Autoware's iou_x)");
+  c.option_double("max_size_ratio", 2.0).at_least(1.0).describe(
+      "panels and cones: contour box at most this times the CNN box (walls excluded); barriers exempt");
+  c.option_string("size_measure", "width").one_of({"width", "area"}).describe(
+      "what max_size_ratio compares: box widths (heights of contour boxes are assumed) or areas");
+  c.option_double("max_distance", 50.0).range(0.0, 1000.0).describe(
+      "only LiDAR objects within this distance of the vehicle are matched (m)");
+}
+
+Status read_common(const roadwork::Options& o, m::MatchParams* p) {
+  p->iou_threshold = o.get_double("iou_threshold");
+  p->max_size_ratio = o.get_double("max_size_ratio");
+  p->max_distance = o.get_double("max_distance");
+  if (!m::parse_iou_kind(o.get_string("iou_kind"), &p->iou_kind))
+    return Status::invalid("iou_kind must be full or width");
+  if (!m::parse_size_measure(o.get_string("size_measure"), &p->size_measure))
+    return Status::invalid("size_measure must be width or area");
+  return Status::ok();
+}
+
+Status read_inputs(Context& ctx, const roadwork::Detections** dets, const roadwork::ContourBoxes** contours) {
+  *dets = ctx.get<roadwork::Detections>("DETECTIONS");
+  *contours = ctx.get<roadwork::ContourBoxes>("CONTOURS");
+  if (!*dets) return Status::precondition("no DETECTIONS packet at this time", "DETECTIONS");
+  if (!*contours) return Status::precondition("no CONTOUR_BOXES packet at this time", "CONTOURS");
+  return Status::ok();
+}
+
+class PaperMatcher : public roadwork::Node {
+ public:
+  static void contract(Contract& c) {
+    common_contract(c, "full");
+    c.option_string("candidate_choice", "bottom_line").one_of({"bottom_line", "highest_iou"}).describe(
+        "among several candidates: bottom line closest to the CNN box bottom (paper) or highest IoU");
+  }
+  Status open(OpenContext& ctx) override {
+    ROADWORK_RETURN_IF_ERROR(read_common(ctx.options(), &params_));
+    if (!m::parse_candidate_choice(ctx.options().get_string("candidate_choice"), &params_.choice))
+      return Status::invalid("candidate_choice must be bottom_line or highest_iou");
+    return Status::ok();
+  }
+  Status process(Context& ctx) override {
+    const roadwork::Detections* dets = nullptr;
+    const roadwork::ContourBoxes* contours = nullptr;
+    ROADWORK_RETURN_IF_ERROR(read_inputs(ctx, &dets, &contours));
+    ctx.emit("MATCHES", ctx.timestamp(), m::match_paper(*dets, *contours, params_));
+    return Status::ok();
+  }
+
+ private:
+  m::MatchParams params_;
+};
+
+class HungarianMatcher : public roadwork::Node {
+ public:
+  static void contract(Contract& c) { common_contract(c, "width"); }
+  Status open(OpenContext& ctx) override { return read_common(ctx.options(), &params_); }
+  Status process(Context& ctx) override {
+    const roadwork::Detections* dets = nullptr;
+    const roadwork::ContourBoxes* contours = nullptr;
+    ROADWORK_RETURN_IF_ERROR(read_inputs(ctx, &dets, &contours));
+    ctx.emit("MATCHES", ctx.timestamp(), m::match_hungarian(*dets, *contours, params_));
+    return Status::ok();
+  }
+
+ private:
+  m::MatchParams params_;
+};
+
+}  // namespace
+
+ROADWORK_PLUGIN("roadwork_matchers", "1.0.0",
+                roadwork::node_type<PaperMatcher>(
+                    "matcher.paper", roadwork::kind::kMatcher,
+                    "Paper's matcher: IoU > 0.5, bottom-line tie-break, 2x size rule, 50 m range"),
+                roadwork::node_type<HungarianMatcher>(
+                    "matcher.hungarian", roadwork::kind::kMatcher,
+                    "One-to-one Hungarian assignment on width-only IoU, for comparison"))

@@ -1,0 +1,401 @@
+// Aggregation rules on hand-built drives: class-pair gaps, lateral gap, insertion order, first
+// object trimming, split-merge, containment removal, 50 m close, end-of-drive flush, duplicate
+// ids, averaging of noisy contours, ghosts, length and depth, flat memory, and the bend where the
+// paper's rule merges across the road and the curve-aware rule does not.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include <roadwork/geometry.h>
+
+#include "roadwork_aggregator.h"
+#include "synthetic_drive.h"
+
+namespace agg = roadwork::aggregation;
+using roadwork::Roadwork;
+using roadwork::Roadworks;
+using roadwork::Vec2;
+using roadwork::testdrive::SyntheticDrive;
+using roadwork::testdrive::WorldObject;
+
+namespace {
+
+struct Run {
+  Roadworks active;                 // of the last firing
+  std::vector<Roadwork> finished;   // everything finished so far
+};
+
+class Driver {
+ public:
+  explicit Driver(std::unique_ptr<agg::GroupingRule> rule, agg::AggregatorParams p = agg::AggregatorParams())
+      : engine(p, std::move(rule)) {}
+  static Driver paper(agg::AggregatorParams p = agg::AggregatorParams()) {
+    return Driver(agg::make_paper_rule(p.gaps), p);
+  }
+  static Driver curve_aware(agg::AggregatorParams p = agg::AggregatorParams()) {
+    return Driver(agg::make_curve_aware_rule(p.gaps, agg::CurveParams()), p);
+  }
+
+  // Drives from the current position to route position `to` at `speed` (10 Hz frames).
+  Run& drive(SyntheticDrive& d, double to, double speed = 10.0, const roadwork::GeoOrigin* origin = nullptr) {
+    const double step = speed * 0.1;
+    while (s + step <= to + 1e-9) {
+      const double prev_yaw = d.pose(s).yaw;
+      s += step;
+      t += roadwork::from_seconds(0.1);
+      roadwork::Odometry odom;
+      odom.pose = d.pose(s);
+      odom.speed = speed;
+      odom.yaw_rate = (odom.pose.yaw - prev_yaw) / 0.1;
+      Roadworks active, finished;
+      engine.update(t, d.frame(s, speed, odom.yaw_rate), &odom, origin, &active, &finished);
+      run.active = std::move(active);
+      for (auto& r : finished.sites) run.finished.push_back(std::move(r));
+    }
+    return run;
+  }
+  void end() {
+    Roadworks finished;
+    engine.finish_all(&finished);
+    for (auto& r : finished.sites) run.finished.push_back(std::move(r));
+  }
+
+  agg::RoadworkAggregator engine;
+  Run run;
+  double s = 0.0;
+  roadwork::Timestamp t = 0;
+};
+
+WorldObject panel(std::uint32_t id, double x, double y, double confirm_range = 40.0) {
+  WorldObject o;
+  o.id = id;
+  o.class_id = roadwork::kPanelPassLeft;
+  o.contour = SyntheticDrive::board(x, y);
+  o.confirm_range = confirm_range;
+  return o;
+}
+
+WorldObject barrier(std::uint32_t id, double x0, double x1, double y) {
+  WorldObject o;
+  o.id = id;
+  o.class_id = roadwork::kBarrier;
+  o.contour = SyntheticDrive::row(x0, x1, y);
+  return o;
+}
+
+std::vector<std::uint32_t> ids(const Roadwork& r) {
+  std::vector<std::uint32_t> v;
+  for (const auto& o : r.objects)
+    if (!o.ghost) v.push_back(o.lidar_id);
+  return v;
+}
+
+size_t sites_after(SyntheticDrive& d, double to = 300.0) {
+  Driver drv = Driver::paper();
+  drv.drive(d, to);
+  drv.end();
+  return drv.run.finished.size();
+}
+
+}  // namespace
+
+TEST(Aggregator, PanelsTenMetresApartFormOneSite) {
+  SyntheticDrive d;
+  for (int i = 0; i < 6; ++i) d.add(panel(10 + i, 100.0 + 10.0 * i, -3.0));
+  Driver drv = Driver::paper();
+  drv.drive(d, 120.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  drv.drive(d, 300.0);
+  ASSERT_EQ(drv.run.finished.size(), 1u);
+  const Roadwork& r = drv.run.finished[0];
+  EXPECT_EQ(ids(r), (std::vector<std::uint32_t>{10, 11, 12, 13, 14, 15}));
+  EXPECT_EQ(r.class_counts[roadwork::kPanelPassLeft], 6);
+  EXPECT_TRUE(r.finished);
+  EXPECT_EQ(r.close_reason, "distance");
+  EXPECT_TRUE(drv.run.active.sites.empty());
+}
+
+TEST(Aggregator, LongitudinalGapsDependOnTheClassPair) {
+  {  // panel-panel: 12 m
+    SyntheticDrive ok, split;
+    ok.add(panel(1, 100, -3));
+    ok.add(panel(2, 111.9, -3));
+    split.add(panel(1, 100, -3));
+    split.add(panel(2, 112.1, -3));
+    EXPECT_EQ(sites_after(ok), 1u);
+    EXPECT_EQ(sites_after(split), 2u);
+  }
+  {  // barrier-barrier: 2 m
+    SyntheticDrive ok, split;
+    ok.add(barrier(1, 100, 101.8, -3));
+    ok.add(barrier(2, 103.7, 105.5, -3));
+    split.add(barrier(1, 100, 101.8, -3));
+    split.add(barrier(2, 103.9, 105.7, -3));
+    EXPECT_EQ(sites_after(ok), 1u);
+    EXPECT_EQ(sites_after(split), 2u);
+  }
+  {  // barrier-other: 6 m
+    SyntheticDrive ok, split;
+    ok.add(barrier(1, 100, 101.8, -3));
+    ok.add(panel(2, 107.7, -3));
+    split.add(barrier(1, 100, 101.8, -3));
+    split.add(panel(2, 107.9, -3));
+    EXPECT_EQ(sites_after(ok), 1u);
+    EXPECT_EQ(sites_after(split), 2u);
+  }
+}
+
+TEST(Aggregator, LateralGapIsOneAndAHalfMetres) {
+  SyntheticDrive ok, split;
+  // Boards are 0.3 m wide: centres 1.7 m apart laterally leave a 1.4 m gap.
+  ok.add(panel(1, 100, -3));
+  ok.add(panel(2, 105, -4.7));
+  split.add(panel(1, 100, -3));
+  split.add(panel(2, 105, -5.0));
+  EXPECT_EQ(sites_after(ok), 1u);
+  EXPECT_EQ(sites_after(split), 2u);
+}
+
+TEST(Aggregator, InsertsObjectsAtTheirPositionAlongTheDrive) {
+  SyntheticDrive d;
+  d.add(panel(3, 120, -3, 60.0));  // confirmed first
+  d.add(panel(1, 100, -3, 15.0));  // confirmed last
+  d.add(panel(2, 110, -3, 40.0));
+  Driver drv = Driver::paper();
+  drv.drive(d, 75.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  EXPECT_EQ(ids(drv.run.active.sites[0]), (std::vector<std::uint32_t>{2, 3}));
+  drv.drive(d, 90.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  EXPECT_EQ(ids(drv.run.active.sites[0]), (std::vector<std::uint32_t>{1, 2, 3}));
+}
+
+TEST(Aggregator, NewFirstObjectKeepsItsFullContourAndTheOldFirstIsTrimmed) {
+  SyntheticDrive d;
+  d.add(panel(7, 110, -3, 50.0));
+  d.add(panel(6, 100, -3, 10.0));
+  Driver drv = Driver::paper();
+  drv.drive(d, 80.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  const auto& before = drv.run.active.sites[0].objects;
+  ASSERT_EQ(before.size(), 1u);
+  EXPECT_EQ(before[0].points_world.size(), 2u);  // the whole board
+  drv.drive(d, 95.0);
+  const auto& after = drv.run.active.sites[0].objects;
+  ASSERT_GE(after.size(), 2u);
+  EXPECT_EQ(after[0].lidar_id, 6u);
+  EXPECT_EQ(after[0].points_world.size(), 2u);
+  EXPECT_EQ(after[1].lidar_id, 7u);
+  ASSERT_EQ(after[1].points_world.size(), 1u);
+  // Its last point in driving order, on the traffic side.
+  EXPECT_NEAR(after[1].points_world[0].y(), -2.85, 1e-9);
+  // The outline is the first object's contour plus the later objects' points.
+  EXPECT_EQ(drv.run.active.sites[0].outline_world.size(), 3u);
+}
+
+TEST(Aggregator, ASiteSplitInTwoIsMergedWhenTheObjectBetweenArrives) {
+  SyntheticDrive d;
+  d.add(panel(1, 100, -3, 60.0));
+  d.add(panel(3, 120, -3, 60.0));
+  d.add(panel(2, 110, -3, 5.0));  // confirmed only when the car is at 105
+  Driver drv = Driver::paper();
+  drv.drive(d, 90.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 2u);
+  const std::uint64_t first_id = drv.run.active.sites[0].id;
+  drv.drive(d, 106.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  EXPECT_EQ(drv.run.active.sites[0].id, first_id);
+  EXPECT_EQ(ids(drv.run.active.sites[0]), (std::vector<std::uint32_t>{1, 2, 3}));
+  drv.drive(d, 300.0);
+  EXPECT_EQ(drv.run.finished.size(), 1u);
+}
+
+TEST(Aggregator, ASiteInsideALargerOneIsRemoved) {
+  SyntheticDrive d;
+  std::uint32_t id = 1;
+  // A barrier enclosure 30 m x 8 m of 2 m elements, and a cone in its middle, 4 m from the long
+  // sides and 15 m from the short ones: too far from every barrier to join the site.
+  for (double y = -2; y > -10; y -= 2) d.add([&] { auto b = barrier(id++, 0, 0, 0); b.contour = {Vec2(100, y), Vec2(100, y - 2)}; return b; }());
+  for (double y = -2; y > -10; y -= 2) d.add([&] { auto b = barrier(id++, 0, 0, 0); b.contour = {Vec2(130, y), Vec2(130, y - 2)}; return b; }());
+  for (double x = 100; x < 130; x += 2) {
+    d.add(barrier(id++, x, x + 2, -2));
+    d.add(barrier(id++, x, x + 2, -10));
+  }
+  WorldObject cone;
+  cone.id = 999;
+  cone.class_id = roadwork::kTrafficCone;
+  cone.contour = {Vec2(115, -6.1), Vec2(115, -5.9)};
+  cone.confirm_range = 5.0;
+  d.add(cone);
+  Driver drv = Driver::paper();
+  drv.drive(d, 105.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  drv.drive(d, 112.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);  // the cone's site was created and removed
+  for (const auto& o : drv.run.active.sites[0].objects) EXPECT_NE(o.lidar_id, 999u);
+  drv.drive(d, 260.0);
+  ASSERT_EQ(drv.run.finished.size(), 1u);
+  EXPECT_EQ(drv.run.finished[0].class_counts[roadwork::kTrafficCone], 0);
+  EXPECT_EQ(drv.run.finished[0].class_counts[roadwork::kBarrier], static_cast<int>(id - 1));
+  // Without the rule the cone's site survives.
+  agg::AggregatorParams keep;
+  keep.remove_contained = false;
+  Driver kept = Driver::paper(keep);
+  kept.drive(d, 260.0);
+  EXPECT_EQ(kept.run.finished.size(), 2u);
+}
+
+TEST(Aggregator, FinishesFiftyMetresAfterTheLastDetectedObject) {
+  SyntheticDrive d;
+  d.add(panel(1, 100, -3));
+  d.add(panel(2, 110, -3));
+  roadwork::GeoOrigin origin;
+  origin.latitude = 52.5;
+  origin.longitude = 13.3;
+  Driver drv = Driver::paper();
+  // The last panel is detected while more than 2 m ahead, the last time with the car at 107:
+  // the site is finished 50 m later.
+  drv.drive(d, 156.0, 10.0, &origin);
+  EXPECT_TRUE(drv.run.finished.empty());
+  EXPECT_EQ(drv.run.active.sites.size(), 1u);
+  drv.drive(d, 157.0, 10.0, &origin);
+  ASSERT_EQ(drv.run.finished.size(), 1u);
+  EXPECT_TRUE(drv.run.active.sites.empty());
+  const Roadwork& r = drv.run.finished[0];
+  EXPECT_EQ(r.close_reason, "distance");
+  EXPECT_TRUE(r.finished);
+  EXPECT_TRUE(r.has_origin);
+  EXPECT_DOUBLE_EQ(r.origin.latitude, 52.5);
+  EXPECT_GT(r.first_seen, 0);
+  EXPECT_GE(r.last_seen, r.first_seen);
+}
+
+TEST(Aggregator, EndOfDriveFlushesEveryOpenSite) {
+  SyntheticDrive d;
+  d.add(panel(1, 100, -3));
+  d.add(panel(2, 140, -3));
+  Driver drv = Driver::paper();
+  drv.drive(d, 130.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 2u);
+  EXPECT_TRUE(drv.run.finished.empty());
+  drv.end();
+  ASSERT_EQ(drv.run.finished.size(), 2u);
+  for (const auto& r : drv.run.finished) {
+    EXPECT_EQ(r.close_reason, "end_of_drive");
+    EXPECT_TRUE(r.finished);
+  }
+}
+
+TEST(Aggregator, AReappearingObjectWithANewIdIsNotCountedTwice) {
+  SyntheticDrive d;
+  WorldObject p = panel(5, 100, -3);
+  p.id_after = 50;      // the ECU loses it and picks it up again under id 50 ...
+  p.id_switch_s = 80.0; // ... when the car is 20 m away
+  p.lidar_behind = 100.0;  // and keeps tracking it long after the site is finished
+  d.add(p);
+  d.add(panel(6, 110, -3));
+  d.objects().back().lidar_behind = 100.0;
+  Driver drv = Driver::paper();
+  drv.drive(d, 95.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  EXPECT_EQ(drv.run.active.sites[0].objects.size(), 2u);
+  EXPECT_EQ(drv.run.active.sites[0].class_counts[roadwork::kPanelPassLeft], 2);
+  drv.drive(d, 400.0);
+  // Finished once; the ids the LiDAR still reports afterwards start nothing new.
+  ASSERT_EQ(drv.run.finished.size(), 1u);
+  EXPECT_EQ(drv.run.finished[0].class_counts[roadwork::kPanelPassLeft], 2);
+}
+
+TEST(Aggregator, RepeatedObservationsAverageOutContourNoise) {
+  SyntheticDrive d(roadwork::testdrive::straight_route, 0.10, 7);
+  d.add(panel(1, 100, -3));
+  d.add(panel(2, 110, -3));
+  d.add(panel(3, 120, -3));
+  Driver drv = Driver::paper();
+  drv.drive(d, 300.0);
+  ASSERT_EQ(drv.run.finished.size(), 1u);
+  const Roadwork& r = drv.run.finished[0];
+  // True start: board 1's traffic-side end; end: board 3's traffic-side end.
+  EXPECT_LT((r.start_world - Vec2(100, -2.85)).norm(), 0.06);
+  EXPECT_LT((r.end_world - Vec2(120, -2.85)).norm(), 0.06);
+  EXPECT_NEAR(r.length_m, 20.0, 0.1);
+}
+
+TEST(Aggregator, LengthAndDepthFollowTheOutline) {
+  SyntheticDrive d;
+  for (int i = 0; i < 3; ++i) d.add(panel(1 + i, 100.0 + 10.0 * i, -3));
+  Driver drv = Driver::paper();
+  drv.drive(d, 300.0);
+  ASSERT_EQ(drv.run.finished.size(), 1u);
+  const Roadwork& r = drv.run.finished[0];
+  // Outline: (100, -2.85), (100, -3.15), (110, -2.85), (120, -2.85).
+  ASSERT_EQ(r.outline_world.size(), 4u);
+  EXPECT_NEAR(r.length_m, 20.0, 1e-9);
+  EXPECT_NEAR(r.depth_m, 0.3, 1e-9);
+  const auto m = roadwork::geometry::measure_site(r.outline_world);
+  EXPECT_DOUBLE_EQ(m.length, r.length_m);
+  EXPECT_NEAR((r.start_world - Vec2(100, -2.85)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((r.end_world - Vec2(120, -2.85)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((r.far_corner_world - Vec2(100, -3.15)).norm(), 0.0, 1e-9);
+  EXPECT_EQ(r.hull_world.size(), 3u);  // (110, -2.85) lies on the hull's edge
+}
+
+TEST(Aggregator, GhostsContinueASiteOutOfViewAndAreNeverMeasured) {
+  SyntheticDrive d;
+  for (int i = 0; i < 5; ++i) d.add(panel(1 + i, 100.0 + 10.0 * i, -3));
+  Driver drv = Driver::paper();
+  drv.drive(d, 130.0);
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  for (const auto& o : drv.run.active.sites[0].objects) EXPECT_FALSE(o.ghost);
+  drv.drive(d, 139.0);  // the last panel (140) is 1 m ahead, 3 m to the side: out of view
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  const Roadwork& r = drv.run.active.sites[0];
+  ASSERT_EQ(r.objects.size(), 6u);
+  const auto& g = r.objects.back();
+  EXPECT_TRUE(g.ghost);
+  ASSERT_EQ(g.points_world.size(), 1u);
+  EXPECT_GT(g.points_world[0].x(), 140.0);
+  EXPECT_NEAR(g.points_world[0].y(), -2.85, 1e-6);  // the site's lateral offset
+  EXPECT_EQ(r.class_counts[roadwork::kPanelPassLeft], 5);
+  for (const Vec2& p : r.outline_world) EXPECT_LE(p.x(), 140.0 + 1e-9);
+  drv.drive(d, 149.0);  // more than 12 m past the last object: no ghost any more
+  ASSERT_EQ(drv.run.active.sites.size(), 1u);
+  for (const auto& o : drv.run.active.sites[0].objects) EXPECT_FALSE(o.ghost);
+}
+
+TEST(Aggregator, MemoryStaysFlatOverALongDrive) {
+  SyntheticDrive d;
+  std::uint32_t id = 1;
+  for (int site = 0; site < 120; ++site)
+    for (int i = 0; i < 6; ++i) d.add(panel(id++, 100.0 + 400.0 * site + 10.0 * i, -3));
+  Driver drv = Driver::paper();
+  agg::AggregatorStats early, late;
+  drv.drive(d, 100.0 + 400.0 * 10);
+  early = drv.engine.stats();
+  drv.drive(d, 100.0 + 400.0 * 115);
+  late = drv.engine.stats();
+  EXPECT_EQ(drv.run.finished.size(), 115u);
+  EXPECT_LE(late.objects, early.objects + 6);
+  EXPECT_LE(late.aliases, early.aliases + 6);
+  EXPECT_LE(late.retired, early.retired + 12);
+  EXPECT_LE(late.trail_points, early.trail_points + 400);
+  EXPECT_LE(late.sites, 2u);
+}
+
+TEST(Aggregator, SameInputGivesTheSameOutput) {
+  auto once = [] {
+    SyntheticDrive d(roadwork::testdrive::straight_route, 0.1, 3);
+    for (int i = 0; i < 8; ++i) d.add(panel(1 + i, 100.0 + 9.0 * i, -3.0 - 0.2 * i));
+    Driver drv = Driver::paper();
+    drv.drive(d, 300.0);
+    return drv.run.finished;
+  };
+  const auto a = once(), b = once();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].outline_world.size(), b[i].outline_world.size());
+    for (size_t k = 0; k < a[i].outline_world.size(); ++k) EXPECT_EQ(a[i].outline_world[k], b[i].outline_world[k]);
+    EXPECT_EQ(a[i].length_m, b[i].length_m);
+  }
+}
