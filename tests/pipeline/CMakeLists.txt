@@ -12,3 +12,8 @@ roadwork_add_test(pipeline_tracker_test LABEL pipeline
 roadwork_add_test(pipeline_aggregator_test LABEL pipeline
   SOURCES aggregator_test.cpp
   LIBRARIES roadwork_aggregation_core)
+
+# The nodes as the runtime loads them, through the harness.
+roadwork_add_test(pipeline_nodes_test LABEL pipeline SOURCES fusion_nodes_test.cpp)
+add_dependencies(pipeline_nodes_test roadwork_projectors roadwork_matchers roadwork_trackers
+  roadwork_aggregator_paper roadwork_aggregator_curve_aware)

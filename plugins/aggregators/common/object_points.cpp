@@ -10,6 +10,7 @@ namespace {
 // Passes of the assignment: the template is one noisy frame; a few passes let each point settle
 // on the mean of the observed points that belong to it.
 constexpr int kPasses = 4;
+constexpr int kWarmPasses = 1;
 
 // Keeps at most `n` points of a contour, evenly picked, first and last always.
 Polyline thin(const Polyline& in, int n) {
@@ -49,10 +50,38 @@ const Polyline& ObjectPoints::points() const {
   const double r2 = params_.merge_radius * params_.merge_radius;
   const int need = std::min(params_.min_support, static_cast<int>(history_.size()));
   const size_t k = tmpl.size();
-  Polyline centre(tmpl), sum(k);
-  std::vector<int> found(k), in_obs(k);
-  Polyline obs_sum(k);
-  for (int pass = 0; pass < kPasses; ++pass) {
+  Polyline& centre = centre_;
+  Polyline& sum = sum_;
+  centre.assign(tmpl.begin(), tmpl.end());
+  sum.resize(k);
+  // Warm start: a template point near the previous estimate starts from it, so one frame's noise
+  // does not have to be iterated away again; the latest frame still decides which points exist.
+  int passes = kPasses;
+  if (!previous_.empty()) {
+    // One-to-one (mutual nearest), so two template points never start from the same point.
+    bool all_warm = true;
+    for (size_t i = 0; i < k; ++i) {
+      double best = r2;
+      int near = -1;
+      for (size_t j = 0; j < previous_.size(); ++j) {
+        const double d2 = (previous_[j] - tmpl[i]).squaredNorm();
+        if (d2 <= best) { best = d2; near = static_cast<int>(j); }
+      }
+      bool mutual = near >= 0;
+      for (size_t i2 = 0; mutual && i2 < k; ++i2)
+        if (i2 != i && (previous_[near] - tmpl[i2]).squaredNorm() < best) mutual = false;
+      if (mutual) centre[i] = previous_[near];
+      else all_warm = false;
+    }
+    if (all_warm) passes = kWarmPasses;
+  }
+  std::vector<int>& found = found_;
+  std::vector<int>& in_obs = in_obs_;
+  Polyline& obs_sum = obs_sum_;
+  found.resize(k);
+  in_obs.resize(k);
+  obs_sum.resize(k);
+  for (int pass = 0; pass < passes; ++pass) {
     std::fill(sum.begin(), sum.end(), Vec2(0, 0));
     std::fill(found.begin(), found.end(), 0);
     for (const Polyline& obs : history_) {
@@ -83,6 +112,7 @@ const Polyline& ObjectPoints::points() const {
   for (size_t i = 0; i < k; ++i)
     if (found[i] >= need) cache_.push_back(centre[i]);
   if (cache_.empty()) cache_ = tmpl;
+  previous_ = cache_;
   return cache_;
 }
 

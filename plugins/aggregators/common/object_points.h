@@ -42,6 +42,9 @@ class ObjectPoints {
   std::deque<Polyline> history_;  // oldest first
   int observations_ = 0;
   mutable Polyline cache_;
+  mutable Polyline previous_;  // the last estimate, to start the next one from
+  mutable Polyline centre_, sum_, obs_sum_;  // scratch
+  mutable std::vector<int> found_, in_obs_;
   mutable bool dirty_ = true;
 };
 
