@@ -8,6 +8,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <roadwork/testing.h>
+
 #include "detector_test_util.h"
 #include "fake_context.h"
 #include "roadwork_yolo/class_names.h"
@@ -514,6 +516,33 @@ TEST(Node, OpenFailsClearlyOnABadModel) {
   Status s = node.open(octx);
   EXPECT_FALSE(s.is_ok());
   EXPECT_NE(s.message().find("not_yolo.onnx"), std::string::npos) << s.message();
+}
+
+TEST(Node, LoadsFromItsPluginAndFiresOnTheTrigger) {
+  auto r = testing::NodeRunner::from_type("detector.yolo_opencv", {{"model", data_path("tiny.onnx")},
+                                                                   {"threshold_barrier", "0.6"},
+                                                                   {"threshold_traffic_cone", "0.6"},
+                                                                   {"threshold_panel_pass_left", "0.6"},
+                                                                   {"threshold_panel_pass_right", "0.6"}});
+  r.push("IMAGE", from_seconds(0.05), image_from_mat(test_picture()));
+  r.push("TRIGGER", from_seconds(0.08), LidarObjects{});
+  r.push("IMAGE", from_seconds(0.10), image_from_mat(test_picture(1820, 940)));
+  r.push("TRIGGER", from_seconds(0.16), LidarObjects{});
+  ASSERT_TRUE(r.run().is_ok());
+  const auto out = r.outputs_as<Detections>("DETECTIONS");
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(r.outputs("DETECTIONS")[0].timestamp(), from_seconds(0.08));
+  EXPECT_EQ(out[0]->image_stamp, from_seconds(0.05));
+  EXPECT_EQ(out[1]->image_stamp, from_seconds(0.10));
+  EXPECT_FALSE(out[0]->items.empty());
+}
+
+TEST(Node, MissingModelOptionFailsValidation) {
+  auto r = testing::NodeRunner::from_type("detector.yolo_opencv", {{"model", build_path("absent.onnx")}});
+  r.push("TRIGGER", 1, LidarObjects{});
+  const Status s = r.run();
+  EXPECT_FALSE(s.is_ok());
+  EXPECT_NE(s.to_string().find("absent.onnx"), std::string::npos) << s.to_string();
 }
 
 }  // namespace
