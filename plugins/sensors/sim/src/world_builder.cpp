@@ -523,7 +523,7 @@ class Builder {
                   s.line, site);
     }
     if (s.work_area == "barrier") {
-      const double inner = pass_left ? d_line - 0.6 : d_line + 0.6;
+      const double inner = pass_left ? d_line - 1.0 : d_line + 1.0;  // RSA: lateral spacing <= 1 m
       const double outer = pass_left ? d_edge - 0.1 : d_edge + 0.1;
       const double s0 = la + 3.0, s1 = lb - 3.0;
       if (s1 - s0 < 4.0 || std::abs(outer - inner) < 1.7) {
