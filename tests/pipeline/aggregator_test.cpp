@@ -399,3 +399,73 @@ TEST(Aggregator, SameInputGivesTheSameOutput) {
     EXPECT_EQ(a[i].length_m, b[i].length_m);
   }
 }
+
+namespace {
+
+// A left bend of radius 50 m after 100 m of straight road: pass-left panels along the right edge
+// (3 m right of the driven line), pass-right panels along the left edge (4 m left), staggered by
+// 5 m. Seen along the vehicle's heading in the bend, a right-edge panel further on lines up with
+// a left-edge panel nearer by: the paper's failure case.
+SyntheticDrive bend_both_sides() {
+  auto route = roadwork::testdrive::bend_route(100.0, 50.0);
+  SyntheticDrive d(route);
+  auto board_at = [&](double s, double offset) {
+    const roadwork::Pose2 p = route(s);
+    const Vec2 n(-std::sin(p.yaw), std::cos(p.yaw));
+    const Vec2 c = p.position() + offset * n;
+    return roadwork::Polyline{c + 0.15 * n, c - 0.15 * n};
+  };
+  for (int i = 0; i < 7; ++i) {
+    WorldObject r, l;
+    r.id = 1 + i;
+    r.class_id = roadwork::kPanelPassLeft;
+    r.contour = board_at(110.0 + 10.0 * i, -3.0);
+    l.id = 101 + i;
+    l.class_id = roadwork::kPanelPassRight;
+    l.contour = board_at(115.0 + 10.0 * i, 4.0);
+    d.add(r);
+    d.add(l);
+  }
+  return d;
+}
+
+}  // namespace
+
+bool mixes_sides(const Roadwork& r) {
+  return r.class_counts[roadwork::kPanelPassLeft] > 0 && r.class_counts[roadwork::kPanelPassRight] > 0;
+}
+
+TEST(Aggregator, InABendThePaperRuleMergesAcrossTheRoadTheCurveAwareRuleDoesNot) {
+  {
+    SyntheticDrive d = bend_both_sides();
+    Driver drv = Driver::paper();
+    drv.drive(d, 300.0);
+    drv.end();
+    // Gaps taken along the vehicle's heading: panels across the road line up in the bend.
+    size_t mixed = 0;
+    for (const auto& r : drv.run.finished) mixed += mixes_sides(r);
+    EXPECT_GE(mixed, 1u);
+  }
+  {
+    SyntheticDrive d = bend_both_sides();
+    Driver drv = Driver::curve_aware();
+    drv.drive(d, 300.0);
+    drv.end();
+    ASSERT_EQ(drv.run.finished.size(), 2u);  // one site per side of the road
+    for (const auto& r : drv.run.finished) {
+      EXPECT_FALSE(mixes_sides(r));
+      EXPECT_EQ(r.class_counts[roadwork::kPanelPassLeft] + r.class_counts[roadwork::kPanelPassRight], 7);
+    }
+  }
+  {
+    // The road frame alone (curvature from the yaw rate) already keeps the sides apart here.
+    SyntheticDrive d = bend_both_sides();
+    agg::CurveParams c;
+    c.panel_direction = false;
+    Driver drv(agg::make_curve_aware_rule(agg::GapParams(), c));
+    drv.drive(d, 300.0);
+    drv.end();
+    EXPECT_EQ(drv.run.finished.size(), 2u);
+    for (const auto& r : drv.run.finished) EXPECT_FALSE(mixes_sides(r));
+  }
+}

@@ -25,12 +25,18 @@ struct WorldObject {
 // Routes: pose at arc length s.
 inline Pose2 straight_route(double s) { return Pose2{s, 0.0, 0.0}; }
 
-// Straight for `straight` m, then a left arc of radius r.
-inline std::function<Pose2(double)> bend_route(double straight, double r) {
+// Straight for `straight` m, a left arc of radius r turning by `angle` rad, then straight again.
+inline std::function<Pose2(double)> bend_route(double straight, double r, double angle = M_PI / 2) {
   return [=](double s) {
     if (s <= straight) return Pose2{s, 0.0, 0.0};
-    const double a = (s - straight) / r;
-    return Pose2{straight + r * std::sin(a), r * (1.0 - std::cos(a)), a};
+    const double a = std::min((s - straight) / r, angle);
+    Pose2 p{straight + r * std::sin(a), r * (1.0 - std::cos(a)), a};
+    const double rest = s - straight - r * a;
+    if (rest > 0) {
+      p.x += rest * std::cos(angle);
+      p.y += rest * std::sin(angle);
+    }
+    return p;
   };
 }
 

@@ -188,6 +188,46 @@ void RoadworkAggregator::assign(std::uint32_t key) {
   sort_members(target);
 }
 
+bool RoadworkAggregator::sites_compatible(const Site& a, const Site& b) const {
+  const double reach = std::max({params_.gaps.panel_panel, params_.gaps.barrier_other, params_.gaps.other,
+                                 params_.gaps.barrier_barrier, params_.gaps.lateral});
+  for (std::uint32_t ka : a.members) {
+    const ObjectState& oa = objects_.at(ka);
+    const Polyline& pa = oa.points.points();
+    if (pa.empty()) continue;
+    const Box ba = points_box(pa, reach);
+    for (std::uint32_t kb : b.members) {
+      const ObjectState& ob = objects_.at(kb);
+      const Polyline& pb = ob.points.points();
+      if (pb.empty() || !boxes_touch(ba, geometry::bounding_box(pb))) continue;
+      if (rule_->compatible(ObjectView{oa.class_id, &pa}, ObjectView{ob.class_id, &pb})) return true;
+    }
+  }
+  return false;
+}
+
+void RoadworkAggregator::merge_compatible_sites() {
+  // Sites formed apart can turn out to be one: the object between them was confirmed late (the
+  // paper's split site), or the road frame they were judged in has since become clear (a bend
+  // seen from its straight approach). Only pairs with a site observed in this firing are checked.
+  bool merged = true;
+  while (merged && sites_.size() > 1) {
+    merged = false;
+    for (auto a = sites_.begin(); a != sites_.end() && !merged; ++a) {
+      for (auto b = std::next(a); b != sites_.end(); ++b) {
+        if (!a->second.dirty && !b->second.dirty) continue;
+        if (!sites_compatible(a->second, b->second)) continue;
+        merge_into(a->second, b->second);
+        sort_members(a->second);
+        sites_.erase(b);
+        membership_changed_ = true;
+        merged = true;
+        break;
+      }
+    }
+  }
+}
+
 void RoadworkAggregator::remove_contained_sites() {
   if (sites_.size() < 2) return;
   // Largest first: a site may only be removed by a larger one.
@@ -390,6 +430,7 @@ void RoadworkAggregator::update(Timestamp t, const TrackedObjects& tracked, cons
   for (std::uint32_t key : pending_) assign(key);
   for (auto& [id, site] : sites_)
     if (site.dirty) sort_members(site);
+  merge_compatible_sites();
   if (params_.remove_contained && membership_changed_) remove_contained_sites();
 
   // Sites the vehicle has driven finish_distance past without detecting one of their objects.

@@ -4,7 +4,7 @@
 // Hierarchy: site -> objects (by ECU id, re-appearing ids folded into one object) -> averaged
 // contour points in the local world frame. A confirmed object joins every site it is compatible
 // with (some object of the site within the class-pair gaps); joining several merges them (a site
-// that had split in two). Objects are kept in site order along the drive; the first object
+// that had split in two), and two sites that become compatible later are merged too. Objects are kept in site order along the drive; the first object
 // contributes its full contour to the outline, later ones their last point (the one farthest
 // along the drive, on the traffic side). A site inside another's hull is dropped. A site is
 // finished after `finish_distance` driven without one of its objects being detected, and at the
@@ -99,6 +99,8 @@ class RoadworkAggregator {
   void assign(std::uint32_t key);
   void merge_into(Site& target, Site& other);
   void sort_members(Site& site);
+  bool sites_compatible(const Site& a, const Site& b) const;
+  void merge_compatible_sites();
   void remove_contained_sites();
   void rebuild(Site& site);
   Vec2 later_point(const ObjectState& st) const;
