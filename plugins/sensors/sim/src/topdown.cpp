@@ -38,8 +38,16 @@ cv::Mat render_topdown(const World& world, const GroundTruth* truth, const Topdo
     if (!o.scenery()) grow(o.center);
   lo -= Vec2(opt.margin_m, opt.margin_m);
   hi += Vec2(opt.margin_m, opt.margin_m);
-  const Vec2 span = hi - lo;
+  Vec2 span = hi - lo;
   const double scale = opt.max_size / std::max(span.x(), span.y());
+  // Thin scenes get room above and below so that the legend fits.
+  const double min_h = (opt.legend ? 300.0 : 200.0) / scale;
+  for (int axis = 0; axis < 2; ++axis)
+    if (span[axis] < min_h) {
+      lo[axis] -= 0.5 * (min_h - span[axis]);
+      hi[axis] += 0.5 * (min_h - span[axis]);
+    }
+  span = hi - lo;
   const int w = std::max(200, static_cast<int>(span.x() * scale)), h = std::max(200, static_cast<int>(span.y() * scale));
   cv::Mat img(h, w, CV_8UC3, cv::Scalar(world.ground_color.b, world.ground_color.g, world.ground_color.r));
   auto px = [&](const Vec2& p) {

@@ -40,10 +40,12 @@ namespace {
 
 struct Viewpoint {
   Vec2 position;
-  double yaw = 0.0;  // sensor direction, world
+  double yaw = 0.0;      // sensor direction, world
+  Vec2 camera{0, 0};     // camera position at the same instant
+  double camera_yaw = 0.0;
 };
 
-// What blocks a sight line: the footprint, with barrier and wall elements lengthened by 3 cm at
+// What blocks a sight line: the footprint, with barrier and wall elements lengthened by 3.5 cm at
 // each end so the 5 cm joints of a clamped row do not let a sight line through (a LUX beam is
 // wider than the joint), while the neighbours' own corners stay outside.
 Polyline occluder(const WorldObject& o) {
@@ -52,7 +54,7 @@ Polyline occluder(const WorldObject& o) {
   Polyline out;
   for (const auto& p : o.model.footprint) {
     const double along = (p - o.pose.position()).dot(h);
-    out.push_back(p + h * (along >= 0 ? 0.03 : -0.03));
+    out.push_back(p + h * (along >= 0 ? 0.035 : -0.035));
   }
   return geometry::convex_hull(out);
 }
@@ -69,11 +71,15 @@ GroundTruth compute_ground_truth(const World& world, const TruthOptions& opt) {
     if (std::abs(s.yaw_deg) <= opt.max_sensor_yaw_deg) sensors.push_back(&s);
   const double half_fov = 0.5 * rig.lidar.fov_deg * kDegToRad;
   const double drive = world.route.loop ? std::min(world.route.distance, world.route.lane_path.length()) : world.route.distance;
+  const auto& cam = rig.camera;
+  const double camera_half_fov = std::atan(0.5 * cam.width / cam.fx) + opt.camera_margin_deg * kDegToRad;
   std::vector<Viewpoint> views;
   for (double q = 0.0; q <= drive + 1e-9; q += opt.path_step_m) {
     const Pose2 p = world.route.pose(q);
+    const Vec2 c = p.to_world(cam.position.head<2>());
     for (const auto* s : sensors)
-      views.push_back(Viewpoint{p.to_world(s->position.head<2>()), p.yaw + s->yaw_deg * kDegToRad});
+      views.push_back(Viewpoint{p.to_world(s->position.head<2>()), p.yaw + s->yaw_deg * kDegToRad, c,
+                                p.yaw + cam.yaw_deg * kDegToRad});
   }
   std::vector<Polyline> occluders;
   occluders.reserve(world.objects.size());
@@ -113,6 +119,10 @@ GroundTruth compute_ground_truth(const World& world, const TruthOptions& opt) {
           if (dist > opt.view_range_m || dist < 1e-6) continue;
           const double bearing = std::atan2(to.y(), to.x());
           if (std::abs(wrap_angle(bearing - v->yaw)) > half_fov) continue;
+          // Only while the vertex is in front of the car, in the camera's view: the pipeline
+          // only adds objects its detector saw.
+          const Vec2 tc = vertex - v->camera;
+          if (std::abs(wrap_angle(std::atan2(tc.y(), tc.x()) - v->camera_yaw)) > camera_half_fov) continue;
           // The sight line stops 1 mm short of the vertex so its own footprint only blocks it
           // when the vertex lies on the far side.
           const Vec2 end = vertex - to / dist * 1e-3;

@@ -538,7 +538,7 @@ class Builder {
   void excavation(const SiteSpec& s, const Road& road, int site, double s0, double s1, double d0, double d1,
                   const std::vector<std::string>& sides) {
     auto has = [&](const char* n) { return std::find(sides.begin(), sides.end(), n) != sides.end(); };
-    constexpr double kInset = 0.12;  // keep the side rows clear of the cross rows' boards
+    constexpr double kInset = 0.03;  // side rows start 3 cm behind the cross rows' boards: corners closed
     if (has("front")) row_between(road, ObjectKind::kBarrier, Vec2(s0, d0), Vec2(s0, d1), std::nullopt, {}, 0.0, s.line, site);
     if (has("back")) row_between(road, ObjectKind::kBarrier, Vec2(s1, d0), Vec2(s1, d1), std::nullopt, {}, 0.0, s.line, site);
     const double a = s0 + (has("front") ? kInset : 0.0), b = s1 - (has("back") ? kInset : 0.0);
@@ -565,11 +565,18 @@ class Builder {
       const double along = rng.normal(), across = rng.normal(), turn = rng.normal();
       if (is_roadwork_kind(r.kind) && r.site >= 0) {
         const Vec2 h = r.pose.heading(), n(-h.y(), h.x());
-        Vec2 off = n * (across * jm);
-        if (!r.row_element) off += h * (along * jm);
-        r.pose.x += off.x();
-        r.pose.y += off.y();
-        r.pose.yaw += turn * jy * kDegToRad * (r.row_element ? 0.15 : 1.0);
+        if (r.row_element) {
+          // Clamped rows stay neat: at most 1 cm sideways and 0.2 deg, less than the 3 cm
+          // joints at enclosure corners.
+          r.pose.x += n.x() * std::clamp(across * jm * 0.3, -0.01, 0.01);
+          r.pose.y += n.y() * std::clamp(across * jm * 0.3, -0.01, 0.01);
+          r.pose.yaw += std::clamp(turn * jy * 0.1, -0.2, 0.2) * kDegToRad;
+        } else {
+          const Vec2 off = n * (across * jm) + h * (along * jm);
+          r.pose.x += off.x();
+          r.pose.y += off.y();
+          r.pose.yaw += turn * jy * kDegToRad;
+        }
       }
       add_object(r);
     }
@@ -625,7 +632,13 @@ class Builder {
       if (o.kind == ObjectKind::kTrafficCone && (o.model.height < 0.3 || o.model.height > 1.0))
         diag_.error(o.line, "traffic cone of " + fmt(o.model.height, 2) + " m height: expected 0.3 .. 1.0 m");
     }
-    // On the road surface (carriageway, shoulders, sidewalks, verges of some road).
+    // On the road surface (carriageway, shoulders, sidewalks, verges of some road). A row of
+    // objects from one line is reported once, with its first offending place and a count.
+    struct Offence {
+      int count = 0;
+      std::string first;
+    };
+    std::map<std::pair<int, std::string>, Offence> off_road;
     for (const auto& o : w_->objects) {
       bool off = false;
       double beyond = 0.0;
@@ -642,17 +655,21 @@ class Builder {
         }
         if (!on && (!off || excess > beyond)) { off = true; beyond = excess; worst_p = p; }
       }
-      if (off)
-        diag_.error(o.line, label(o) + " is off the road surface at " + where(worst_p) + " (" +
-                                (beyond > 0.0 ? fmt(beyond, 2) + " m beyond the road's outer edge" : "past the road's end") +
-                                "; objects must stand on a carriageway, shoulder, sidewalk or verge)");
+      if (!off) continue;
+      Offence& f = off_road[{o.line, label(o)}];
+      if (f.count++ == 0)
+        f.first = where(worst_p) + " (" + (beyond > 0.0 ? fmt(beyond, 2) + " m beyond the road's outer edge" : "past the road's end") + ")";
     }
+    for (const auto& [key, f] : off_road)
+      diag_.error(key.first, key.second + (f.count > 1 ? " (" + std::to_string(f.count) + " elements)" : "") +
+                                 " is off the road surface at " + f.first +
+                                 "; objects must stand on a carriageway, shoulder, sidewalk or verge");
     // Overlaps (touching is fine; elements of one wall may share corners on curves).
     SpatialIndex idx(10.0);
     for (size_t i = 0; i < w_->objects.size(); ++i) idx.insert(static_cast<int>(i), w_->objects[i].center, w_->objects[i].radius);
     std::vector<int> near;
-    int reported = 0;
-    for (size_t i = 0; i < w_->objects.size() && reported < 50; ++i) {
+    std::map<std::pair<int, int>, Offence> overlaps;
+    for (size_t i = 0; i < w_->objects.size(); ++i) {
       const auto& a = w_->objects[i];
       idx.query(a.center, a.radius, &near);
       for (int j : near) {
@@ -662,17 +679,20 @@ class Builder {
         if ((a.center - b.center).norm() > a.radius + b.radius) continue;
         const Polyline inter = geometry::convex_intersection(a.model.footprint, b.model.footprint);
         if (inter.size() >= 3 && geometry::area(inter) > 1e-4) {
-          diag_.error(a.line, label(a) + " overlaps " + label(b) + " (line " + std::to_string(b.line) + ") at " +
-                                  where(a.pose.position()));
-          ++reported;
+          Offence& f = overlaps[{a.line, b.line}];
+          if (f.count++ == 0)
+            f.first = label(a) + " overlaps " + label(b) + " (line " + std::to_string(b.line) + ") at " + where(a.pose.position());
         }
       }
     }
+    for (const auto& [key, f] : overlaps)
+      diag_.error(key.first, f.first + (f.count > 1 ? " (and " + std::to_string(f.count - 1) + " more overlaps between these lines)" : ""));
     // The route must not drive through anything.
     const Route& route = w_->route;
     const VehicleRig& v = w_->rig.vehicle;
     const double drive = route.loop ? std::min(route.distance, route.lane_path.length()) : route.distance;
     std::vector<bool> hit(w_->objects.size(), false);
+    std::map<int, Offence> blocked;
     for (double q = 0.0; q <= drive; q += 0.5) {
       const Pose2 p = route.pose(q);
       const double front = v.length - v.rear_overhang, half = v.width / 2 + 0.05;
@@ -685,11 +705,15 @@ class Builder {
         const Polyline inter = geometry::convex_intersection(car, o.model.footprint);
         if (inter.size() >= 3 && geometry::area(inter) > 1e-5) {
           hit[static_cast<size_t>(j)] = true;
-          diag_.error(o.line, "route (line " + std::to_string(sc_.route.line) + ") passes through " + label(o) + " at " +
-                                  where(o.pose.position()) + "; move the object or the route lane");
+          Offence& f = blocked[o.line];
+          if (f.count++ == 0) f.first = label(o) + " at " + where(o.pose.position());
         }
       }
     }
+    for (const auto& [line, f] : blocked)
+      diag_.error(line, "route (line " + std::to_string(sc_.route.line) + ") passes through " + f.first +
+                            (f.count > 1 ? " and " + std::to_string(f.count - 1) + " more object(s) of this line" : "") +
+                            "; move the objects or the route lane");
   }
 
   // -------------------------------------------------------------- environment
