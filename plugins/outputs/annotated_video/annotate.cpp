@@ -101,19 +101,31 @@ void draw_roadworks(cv::Mat& img, const Roadworks& rws, const CameraInfo& info, 
   const CameraModel camera(info);
   const GroundProjector proj(camera, pose, o.near_m);
   const double s = info.width > 0 ? static_cast<double>(img.cols) / info.width : 1.0;
-  cv::Mat overlay = img.clone();
-  bool filled = false;
   std::vector<std::pair<Polyline, const Roadwork*>> areas;
+  cv::Rect fill_box;
   for (const auto& rw : rws.sites) {
     const Polyline& area = rw.hull_world.size() >= 3 ? rw.hull_world : rw.outline_world;
     Polyline px = proj.polygon(area);
     if (px.size() >= 3) {
-      cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{to_points(px, s)}, kSiteColor, cv::LINE_AA, kShift);
-      filled = true;
+      std::vector<cv::Point2f> scaled;
+      for (const auto& p : px) scaled.emplace_back(static_cast<float>(p.x() * s), static_cast<float>(p.y() * s));
+      fill_box |= cv::boundingRect(scaled);
     }
     areas.emplace_back(std::move(px), &rw);
   }
-  if (filled) cv::addWeighted(overlay, o.fill_alpha, img, 1.0 - o.fill_alpha, 0.0, img);
+  // Translucent fill, blended only where the areas are.
+  fill_box = (fill_box + cv::Size(2, 2)) & cv::Rect(0, 0, img.cols, img.rows);
+  if (fill_box.area() > 0) {
+    cv::Mat roi = img(fill_box);
+    cv::Mat overlay = roi.clone();
+    for (const auto& [px, rw] : areas) {
+      if (px.size() < 3) continue;
+      Polyline shifted;
+      for (const auto& p : px) shifted.emplace_back(p.x() - fill_box.x / s, p.y() - fill_box.y / s);
+      cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{to_points(shifted, s)}, kSiteColor, cv::LINE_AA, kShift);
+    }
+    cv::addWeighted(overlay, o.fill_alpha, roi, 1.0 - o.fill_alpha, 0.0, roi);
+  }
 
   const double font = std::max(0.4, 0.55 * img.cols / 1280.0);
   for (const auto& [px, rw] : areas) {
