@@ -25,6 +25,7 @@ import glob
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -41,7 +42,7 @@ def parse_args(argv):
     p.add_argument("--detectors", nargs="+", default=DEFAULT_DETECTORS,
                    help="NAME=GRAPH pairs, or just names out of: oracle, model (default both)")
     p.add_argument("--scenarios", nargs="+", default=None,
-                   help="scenario files (default: the suite, scenarios/*.yaml without long drives)")
+                   help="scenario files (default: the suite, scenarios/*.yaml without those tagged long)")
     p.add_argument("--speeds", default="30,50,80,100", help="km/h, comma separated (default 30,50,80,100)")
     p.add_argument("--noises", default="0.05,0.10,0.20", help="LiDAR noise in m (default 0.05,0.10,0.20)")
     p.add_argument("--reference-speed", type=float, default=50.0, help="speed of the noise sweep (km/h)")
@@ -81,10 +82,19 @@ def detectors(args):
     return out
 
 
+def tagged_long(path):
+    """Whether a scenario carries the tag `long` (drives for the memory benchmark)."""
+    with open(path) as f:
+        for line in f:
+            m = re.match(r"\s*tags\s*:\s*\[(.*)\]", line)
+            if m and "long" in [t.strip().strip("'\"") for t in m.group(1).split(",")]:
+                return True
+    return False
+
+
 def suite():
-    """Scenario files of the suite: short drives only (long ones are for the memory benchmark)."""
-    files = sorted(glob.glob("scenarios/*.yaml"))
-    return [f for f in files if "long" not in os.path.basename(f)]
+    """Scenario files of the suite: short drives only."""
+    return [f for f in sorted(glob.glob("scenarios/*.yaml")) if not tagged_long(f)]
 
 
 def fmt(x, digits=3):
@@ -257,6 +267,7 @@ def plot(rows, out, args):
             ax.plot(xs, [r["max_error_m"] for _, r in pts], linestyle="--", marker="x", color=line[0].get_color(),
                     label="%s max" % det)
         ax.axhline(0.15, color="grey", linewidth=0.8, linestyle=":", label="target mean 0.15 m")
+        ax.axhline(0.5, color="grey", linewidth=0.8, linestyle="--", label="target max 0.5 m")
         ax.axhline(0.32, color="black", linewidth=0.8, linestyle="-.", label="paper mean 0.32 m")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("error of start/end/far corner (m)")
@@ -296,9 +307,10 @@ def main(argv):
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         for r in pool.map(lambda r: execute(r, args, bindir), runs):
             done += 1
-            what = r.error or ("mean %s m, max %s m, %d/%d sites, %d false" % (
-                fmt(r.eval["mean_error_m"]), fmt(r.eval["max_error_m"]), r.eval["sites_found"],
-                r.eval["sites_truth"], r.eval["sites_false"]))
+            what = r.error or ("%s%d/%d sites, %d false" % (
+                "" if r.eval["points"] == 0 else "mean %s m, max %s m, " % (fmt(r.eval["mean_error_m"]),
+                                                                          fmt(r.eval["max_error_m"])),
+                r.eval["sites_found"], r.eval["sites_truth"], r.eval["sites_false"]))
             print("[%d/%d] %s %s %g km/h %g cm: %s" % (done, len(runs), r.detector, r.stem, r.speed, r.noise * 100, what),
                   flush=True)
     rows = summarize(runs)
