@@ -32,6 +32,9 @@ import sys
 import time
 
 DEFAULT_DETECTORS = ["oracle=graphs/sim_oracle.yaml", "model=graphs/sim_demo.yaml"]
+# Graph parameters set for a detector unless --no-fast: the oracle works from the simulator's
+# truth boxes, so its runs skip camera rendering; no run needs the video.
+FAST_SETS = {"oracle": ["render=false", "video="], "model": ["video="]}
 
 
 def parse_args(argv):
@@ -51,6 +54,8 @@ def parse_args(argv):
     p.add_argument("--speed-param", default="speed_kmh", help="graph parameter for the speed")
     p.add_argument("--noise-param", default="noise_m", help="graph parameter for the LiDAR noise")
     p.add_argument("--set", action="append", default=[], metavar="K=V", help="extra --set for every run")
+    p.add_argument("--no-fast", action="store_true",
+                   help="do not add the per-detector speed-ups (oracle: render=false; all: video=\"\")")
     p.add_argument("--jobs", type=int, default=1, help="runs in parallel (default 1)")
     p.add_argument("--resume", action="store_true", help="keep runs whose eval.json exists")
     p.add_argument("--keep-outputs", action="store_true", help="keep videos and PNG frames of each run")
@@ -139,7 +144,7 @@ def execute(run, args, bindir):
            "--set", "%s=%s" % (args.scenario_param, os.path.abspath(run.scenario)),
            "--set", "%s=%g" % (args.speed_param, run.speed),
            "--set", "%s=%g" % (args.noise_param, run.noise)]
-    for s in args.set:
+    for s in ([] if args.no_fast else FAST_SETS.get(run.detector, [])) + args.set:
         cmd += ["--set", s]
     t0 = time.time()
     r = subprocess.run(cmd, capture_output=True, text=True)
