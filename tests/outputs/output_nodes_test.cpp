@@ -254,3 +254,13 @@ TEST(OutputNodeAnnotatedVideo, BadImageIsAClearError) {
   EXPECT_EQ(st.port(), "IMAGE");
   EXPECT_NE(st.message().find("shorter"), std::string::npos) << st.to_string();
 }
+
+TEST(OutputNodeAnnotatedVideo, NoFileAndNoPngsWritesNothing) {
+  TempDir dir;
+  auto r = NodeRunner::from_type("output.annotated_video", {{"file", "\"\""}});
+  r.out_dir(dir.path());
+  r.push("INFO", 0, camera());
+  push_lidar_frame(r, 0.08, 1);
+  ASSERT_TRUE(r.run().is_ok());
+  EXPECT_EQ(dir.listing(), "");
+}

@@ -68,6 +68,7 @@ class AnnotatedVideoOutput : public roadwork::Node {
   }
 
   Status process(Context& ctx) override {
+    if (!video_ && png_dir_.empty()) return Status::ok();  // no video, no PNGs: nothing to draw
     const auto* info = ctx.get<roadwork::CameraInfo>("INFO");
     const auto* image = ctx.get<roadwork::Image>("IMAGE");
     if (image_wired_ && !image) { ++skipped_; return Status::ok(); }  // no camera frame yet
@@ -110,7 +111,9 @@ class AnnotatedVideoOutput : public roadwork::Node {
   }
 
   Status close(Context& ctx) override {
-    if (skipped_ > 0)
+    if (skipped_ > 0 && frame_ == 0)
+      ctx.log(roadwork::LogLevel::kInfo, "no camera image arrived: " + std::to_string(skipped_) + " frames not drawn");
+    else if (skipped_ > 0)
       ctx.log(roadwork::LogLevel::kInfo, std::to_string(skipped_) + " frames skipped before the first camera image");
     if (!video_) return Status::ok();
     if (video_->frames() == 0) ctx.log(roadwork::LogLevel::kWarning, "no frames: " + video_->path() + " not written");
