@@ -156,6 +156,40 @@ TEST(Renderer, OccludedObjectsReportTheirVisibleShare) {
   }
 }
 
+TEST(Renderer, PanelStripesFallTowardsThePassSide) {
+  // One panel of each class ahead, 15 m away; the stripes' edges give the slant: stripes falling
+  // to the right (pass right) run along (1, 1) in image coordinates (v down), so the red mask's
+  // gradients point along (1, -1) and sum(gx * gy) < 0; pass left the other way round.
+  auto w = testing::world_from_text(testing::straight_road(
+      "sites:\n  - name: s\n    objects:\n      - {class: panel_pass_left, s: 16.6, d: -3.0}\n"
+      "      - {class: panel_pass_right, s: 16.6, d: 0.5}\n"));
+  ASSERT_TRUE(w);
+  Renderer r(*w);
+  cv::Mat img;
+  TruthBoxes truth;
+  r.render(Pose2{0, 0, 0}, 0.0, 0, &img, &truth);
+  ASSERT_EQ(truth.items.size(), 2u);
+  for (const auto& b : truth.items) {
+    const cv::Rect box(static_cast<int>(b.box.x0), static_cast<int>(b.box.y0), static_cast<int>(b.box.width()),
+                       static_cast<int>(b.box.height()));
+    cv::Mat ch[3];
+    cv::split(img(box), ch);
+    cv::Mat red;
+    cv::Mat((ch[2] > 90) & (ch[2] > 3.5 * ch[1])).convertTo(red, CV_32F, 1.0 / 255);
+    cv::Mat gx, gy;
+    cv::Sobel(red, gx, CV_32F, 1, 0);
+    cv::Sobel(red, gy, CV_32F, 0, 1);
+    const double cross = cv::sum(gx.mul(gy))[0], energy = cv::sum(gx.mul(gx) + gy.mul(gy))[0];
+    ASSERT_GT(energy, 10.0) << b.kind;
+    if (b.class_id == kPanelPassRight) {
+      EXPECT_LT(cross / energy, -0.2) << "pass right: stripes fall to the right";
+    } else {
+      EXPECT_EQ(b.class_id, kPanelPassLeft);
+      EXPECT_GT(cross / energy, 0.2) << "pass left: stripes fall to the left";
+    }
+  }
+}
+
 TEST(Dataset, WritesImagesLabelsAndIndex) {
   const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_dataset_test";
   std::filesystem::remove_all(dir);

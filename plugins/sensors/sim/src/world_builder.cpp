@@ -591,7 +591,9 @@ class Builder {
     o.line = r.line;
     o.group = r.group;
     o.pose = r.pose;
-    o.model = build_object_model(r.kind, r.pose, r.shape, hash_combine(rng_seed_, o.id));
+    // The pieces of one wall share their look.
+    const std::uint64_t variant = o.group ? hash_combine(rng_seed_, 1000000 + static_cast<std::uint64_t>(o.group)) : hash_combine(rng_seed_, o.id);
+    o.model = build_object_model(r.kind, r.pose, r.shape, variant);
     bound(o);
     if (o.site >= 0) w_->sites[static_cast<size_t>(o.site)].object_ids.push_back(o.id);
     w_->objects.push_back(std::move(o));
