@@ -120,10 +120,10 @@ int cmd_plugins(const Args& args) {
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
-  std::printf("%-28s %-11s %-8s %-22s %s\n", "NODE TYPE", "KIND", "VERSION", "LIBRARY", "SUMMARY");
+  std::printf("%-26s %-11s %-8s %-34s %s\n", "NODE TYPE", "KIND", "VERSION", "LIBRARY", "SUMMARY");
   std::set<std::string> libs;
   for (const auto* t : registry.types()) {
-    std::printf("%-28s %-11s %-8s %-22s %s\n", t->name.c_str(), t->kind.c_str(), t->version.c_str(),
+    std::printf("%-26s %-11s %-8s %-34s %s\n", t->name.c_str(), t->kind.c_str(), t->version.c_str(),
                 t->library_name.c_str(), t->summary.c_str());
     libs.insert(t->library_path);
   }
