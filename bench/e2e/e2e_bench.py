@@ -162,8 +162,8 @@ def memory(args, exe, report):
     for s in samples[::step]:
         print("  t=%7.0f s  peak RSS %7.1f MiB  RSS %7.1f MiB" % (s[0], s[1] / 1024, s[2] / 1024))
     if early_kb:
-        print("peak RSS after %.0f min: %.1f MiB; at the end (%.1f h): %.1f MiB; ratio %.3f -> %s" % (
-            args.check_at_s / 60, early_kb / 1024, sim_s / 3600, final_kb / 1024, ratio,
+        print("peak RSS after %.0f min: %.1f MiB; at the end (%.1f h): %.1f MiB; growth %+.1f MiB, ratio %.3f -> %s" % (
+            args.check_at_s / 60, early_kb / 1024, sim_s / 3600, final_kb / 1024, (final_kb - early_kb) / 1024, ratio,
             "flat (within 10 %)" if res["flat"] else "GROWS by more than 10 %"))
     else:
         print("peak RSS at the end: %.1f MiB (drive shorter than %.0f s, no early sample)" % (final_kb / 1024,
