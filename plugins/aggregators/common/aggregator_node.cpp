@@ -22,16 +22,24 @@ void aggregator_contract(Contract& c) {
   c.option_double("lateral_gap", 1.5).range(0.0, 50.0).describe("lateral gap allowed between objects of one site (m)");
   c.option_double("finish_distance", 50.0).range(0.0, 10000.0).describe(
       "a site is finished after this distance driven without detecting one of its objects (m)");
-  c.option_string("later_points", "last").one_of({"last", "full"}).describe(
-      "outline points of objects after the first: last (paper: their last point) or full (every point)");
+  c.option_string("later_points", "extended").one_of({"last", "full", "extended"}).describe(
+      "outline points of objects after the first: last (paper), full, or extended (last point, "
+      "but every point of objects longer than extended_length: barrier rows)");
+  c.option_double("extended_length", 3.0).range(0.0, 1000.0).describe(
+      "objects longer than this (m) count as extended for later_points");
   c.option_double("point_merge_radius", 0.35).range(0.01, 5.0).describe(
-      "observed contour points this close to a point of the latest contour average into it (m)");
-  c.option_int("point_window", 32).range(1, 10000).describe(
-      "observations per object its averaged contour is computed from (the latest ones)");
+      "an observed contour point this close to an object's averaged point refines it (m)");
+  c.option_int("point_mean_window", 64).range(1, 100000).describe(
+      "observations an averaged point of an extended object is a running mean over at most");
+  c.option_double("compact_extent", 1.0).range(0.0, 100.0).describe(
+      "objects no larger than this (m: boards, cones) are averaged point by point over recent frames");
+  c.option_int("compact_window", 32).range(1, 10000).describe("recent frames a compact object is averaged over");
   c.option_int("min_point_support", 3).range(1, 1000).describe(
-      "observations an averaged point must be found in to count (rejects spurious returns)");
+      "frames an averaged point must be seen in to count (rejects spurious returns) ...");
+  c.option_double("min_point_share", 0.1).range(0.0, 1.0).describe(
+      "... and at least this share of the frames of the object's best-seen point");
   c.option_int("max_points_per_object", 256).range(2, 100000).describe(
-      "contour points kept per observation (memory bound for long walls)");
+      "averaged points kept per object (memory bound for long rows; neighbours merge beyond it)");
   c.option_double("duplicate_radius", 0.3).range(0.0, 10.0).describe(
       "a new ECU id whose points lie within this of a known object's points ... (m)");
   c.option_double("duplicate_overlap", 0.5).range(0.0, 1.0).describe(
@@ -40,7 +48,9 @@ void aggregator_contract(Contract& c) {
       "ghost objects continue a site at most this far beyond its last object (m)");
   c.option_double("view_half_angle_deg", 30.0).range(1.0, 89.0).describe(
       "camera half field of view used to tell when a site's last object has left the view (deg)");
-  c.option_bool("remove_contained", true).describe("remove sites lying inside a larger site's hull");
+  c.option_bool("remove_contained", true).describe("remove sites lying inside a larger site's hull ...");
+  c.option_double("contain_distance", 5.0).range(0.0, 1000.0).describe(
+      "... and within this distance of its outline points (m; a bend's hull spans the road)");
   c.option_double("retire_after_s", 5.0).range(0.0, 3600.0).describe(
       "ECU ids of finished sites are ignored until they have been gone this long (s)");
   c.option_double("forget_after_s", 2.0).range(0.0, 3600.0).describe(
@@ -60,16 +70,22 @@ Status read_aggregator_params(const Options& o, AggregatorParams* p) {
   const std::string later = o.get_string("later_points");
   if (later == "last") p->later_points = LaterPoints::kLast;
   else if (later == "full") p->later_points = LaterPoints::kFull;
-  else return Status::invalid("later_points must be last or full");
+  else if (later == "extended") p->later_points = LaterPoints::kExtended;
+  else return Status::invalid("later_points must be last, full or extended");
+  p->extended_length = o.get_double("extended_length");
   p->points.merge_radius = o.get_double("point_merge_radius");
-  p->points.window = static_cast<int>(o.get_int("point_window"));
+  p->points.max_weight = static_cast<int>(o.get_int("point_mean_window"));
+  p->points.compact_extent = o.get_double("compact_extent");
+  p->points.window = static_cast<int>(o.get_int("compact_window"));
   p->points.min_support = static_cast<int>(o.get_int("min_point_support"));
+  p->points.min_support_share = o.get_double("min_point_share");
   p->points.max_points = static_cast<int>(o.get_int("max_points_per_object"));
   p->duplicate_radius = o.get_double("duplicate_radius");
   p->duplicate_overlap = o.get_double("duplicate_overlap");
   p->ghost_max_distance = o.get_double("ghost_max_distance");
   p->view_half_angle_deg = o.get_double("view_half_angle_deg");
   p->remove_contained = o.get_bool("remove_contained");
+  p->contain_distance = o.get_double("contain_distance");
   p->retire_after_s = o.get_double("retire_after_s");
   p->forget_after_s = o.get_double("forget_after_s");
   p->trail_margin = o.get_double("trail_margin");

@@ -1,12 +1,19 @@
-// The contour of one static roadwork object, averaged over its repeated LiDAR observations.
+// The contour of one static roadwork object, accumulated and averaged over its LiDAR
+// observations.
 //
-// The ECU's contour points carry ~10 cm noise per frame. The object keeps its last `window`
-// observations (local world frame). Its averaged contour takes the latest observation as the
-// template; every kept observed point within `merge_radius` joins its nearest template point,
-// which moves to the mean of what joined it (a few passes, k-means style, so it settles on the
-// true point rather than on the noisy template, and the two ends of a small board stay apart). A template point found in fewer than `min_support` observations (a
-// spurious return) is left out. Every point returned is a mean of observed points: no geometry
-// is made up, and what the sensor no longer sees leaves the estimate with the window.
+// The ECU's contour points carry ~10 cm noise per frame, and it reports only the part of an
+// object it sees at the moment: for a long barrier row that is the stretch beside the car,
+// sliding along the row as the car drives. So the object keeps a persistent set of averaged
+// points in the local world frame. Each observed point joins the nearest averaged point within
+// `merge_radius` (nearest pairs first, one observed point per averaged point and frame, so the
+// two ends of a small board stay two points) and moves its running mean; a point away from every
+// averaged point starts a new one, so parts seen earlier stay when the sensor sees others. Points
+// seen in too few frames (spurious returns) are left out. Every point returned is a mean of
+// observed points: no geometry is made up.
+//
+// A compact object (a board, a cone: all its points within `compact_extent`) shows the same few
+// physical points every frame; those are averaged point by point over its last `window` frames
+// instead, which keeps the two ends of a 0.3 m board apart under 10 cm noise.
 #pragma once
 
 #include <deque>
@@ -17,35 +24,58 @@
 namespace roadwork::aggregation {
 
 struct PointParams {
-  double merge_radius = 0.35;  // m: observed points this close to a template point average into it
-  int window = 32;             // observations kept per object
-  int min_support = 3;         // observations a point must be found in (fewer kept: all of them)
-  int max_points = 256;        // points kept per observation (memory bound for long walls)
+  double merge_radius = 0.35;      // m
+  int max_weight = 64;             // running-mean window of an averaged point (observations)
+  int min_support = 3;             // frames an averaged point must be seen in ...
+  double min_support_share = 0.1;  // ... and this share of the object's best-seen point's frames
+  int max_points = 256;            // averaged points per object (memory bound for long rows)
+  double compact_extent = 1.0;     // m: objects no larger are averaged frame by frame ...
+  int window = 32;                 // ... over this many recent frames
 };
 
 class ObjectPoints {
  public:
   explicit ObjectPoints(const PointParams& p = PointParams()) : params_(p) {}
 
-  // One observation of the object's contour (ordered as the ECU gives it).
+  // One observation of the object's contour.
   void add(const Polyline& contour);
-  // Averaged points, in the latest observation's order.
+  // Averaged points with enough support; until some have it, the latest observation.
   const Polyline& points() const;
   Vec2 centroid() const;
   int observations() const { return observations_; }
-  bool empty() const { return history_.empty(); }
-  // Takes over another object's observations (the same physical object seen under two ids).
+  bool empty() const { return clusters_.empty(); }
+  size_t size() const { return clusters_.size(); }
+  // Takes over another object's points (the same physical object seen under two ids).
   void absorb(const ObjectPoints& other);
 
  private:
+  struct Cluster {
+    Vec2 mean{0, 0};
+    double weight = 0.0;
+    int hits = 0;
+  };
+  struct Pair {
+    double d2;
+    int point;
+    int cluster;
+  };
+  void add_cluster(const Vec2& p, double weight, int hits);
+  void enforce_bound();
+  void cluster_points(Polyline* out) const;
+  void template_points(Polyline* out) const;
+
   PointParams params_;
-  std::deque<Polyline> history_;  // oldest first
+  std::vector<Cluster> clusters_;  // in creation order: neighbours along a sliding contour
+  Polyline latest_;
   int observations_ = 0;
+  std::vector<Pair> pairs_;
+  std::vector<char> point_state_, taken_;
+  std::deque<Polyline> history_;  // recent frames, for compact objects
   mutable Polyline cache_;
-  mutable Polyline previous_;  // the last estimate, to start the next one from
+  mutable bool dirty_ = true;
+  mutable Polyline previous_;  // last frame-by-frame estimate, to start the next one from
   mutable Polyline centre_, sum_, obs_sum_;  // scratch
   mutable std::vector<int> found_, in_obs_;
-  mutable bool dirty_ = true;
 };
 
 }  // namespace roadwork::aggregation

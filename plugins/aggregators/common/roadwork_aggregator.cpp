@@ -106,6 +106,11 @@ Polyline RoadworkAggregator::ordered_points(const ObjectState& st) const {
   return pts;
 }
 
+double RoadworkAggregator::extent(const ObjectState& st) const {
+  const Box b = geometry::bounding_box(st.points.points());
+  return std::hypot(b.width(), b.height());
+}
+
 Vec2 RoadworkAggregator::later_point(const ObjectState& st) const {
   // The last point in driving order, preferring the traffic side on near-ties (the same
   // weighting reference_points uses for a site's end).
@@ -248,6 +253,15 @@ void RoadworkAggregator::remove_contained_sites() {
       Site* small = order[j];
       if (std::find(removed.begin(), removed.end(), small->id) != removed.end()) continue;
       if (!geometry::polygon_contains(big->msg.hull_world, small->msg.outline_world)) continue;
+      // The hull of a site along a bend spans the inside of the bend, the road and its other
+      // side included: inside, the smaller site must also lie near the larger one's objects.
+      bool near = true;
+      for (const Vec2& p : small->msg.outline_world) {
+        double best = std::numeric_limits<double>::infinity();
+        for (const Vec2& q : big->msg.outline_world) best = std::min(best, (p - q).squaredNorm());
+        if (best > params_.contain_distance * params_.contain_distance) { near = false; break; }
+      }
+      if (!near) continue;
       // Keep only the larger site; the smaller one's objects stay known (so their ids do not
       // start a new site) but add nothing to the measurement.
       for (std::uint32_t k : small->members) {
@@ -282,7 +296,9 @@ void RoadworkAggregator::rebuild(Site& site) {
     ro.lidar_id = st.ecu_ids.back();
     ro.class_id = st.class_id;
     ro.last_seen = st.last_seen;
-    if (i == 0 || params_.later_points == LaterPoints::kFull) ro.points_world = ordered_points(st);
+    const bool full = i == 0 || params_.later_points == LaterPoints::kFull ||
+                      (params_.later_points == LaterPoints::kExtended && extent(st) > params_.extended_length);
+    if (full) ro.points_world = ordered_points(st);
     else if (!st.points.points().empty()) ro.points_world = {later_point(st)};
     r.outline_world.insert(r.outline_world.end(), ro.points_world.begin(), ro.points_world.end());
     if (st.class_id >= 0 && st.class_id < kNumClasses) ++r.class_counts[st.class_id];

@@ -6,7 +6,8 @@
 // with (some object of the site within the class-pair gaps); joining several merges them (a site
 // that had split in two), and two sites that become compatible later are merged too. Objects are kept in site order along the drive; the first object
 // contributes its full contour to the outline, later ones their last point (the one farthest
-// along the drive, on the traffic side). A site inside another's hull is dropped. A site is
+// along the drive, on the traffic side; extended objects such as long barrier rows keep their
+// contour, see LaterPoints). A site inside another's hull is dropped. A site is
 // finished after `finish_distance` driven without one of its objects being detected, and at the
 // end of the drive.
 #pragma once
@@ -25,18 +26,24 @@
 
 namespace roadwork::aggregation {
 
-enum class LaterPoints { kLast, kFull };
+// Outline points of a site's objects after the first: kLast their last point (the paper's rule),
+// kFull every averaged point, kExtended the last point of compact objects (boards, cones, single
+// barrier elements) and every point of extended ones: the ECU reports a barrier row as one long,
+// possibly curved object, which a single point would cut short.
+enum class LaterPoints { kLast, kFull, kExtended };
 
 struct AggregatorParams {
   GapParams gaps;
   PointParams points;
   double finish_distance = 50.0;    // m driven without a detected site object
-  LaterPoints later_points = LaterPoints::kLast;
+  LaterPoints later_points = LaterPoints::kExtended;
+  double extended_length = 3.0;     // m: objects longer than this count as extended
   double duplicate_radius = 0.3;    // m; a new id whose points lie on an object's points ...
   double duplicate_overlap = 0.5;   // ... in more than this share is that object again
   double ghost_max_distance = 12.0; // m beyond the site's last object a ghost may reach
   double view_half_angle_deg = 30.0;  // camera's horizontal half field of view, for ghosts
   bool remove_contained = true;
+  double contain_distance = 5.0;    // m: a contained site lies within this of the larger's points
   double retire_after_s = 5.0;      // ids of finished sites are ignored until unseen this long
   double forget_after_s = 2.0;      // unassigned objects unseen this long are dropped
   double trail_margin = 60.0;       // m of trail kept before the oldest open site
@@ -104,6 +111,7 @@ class RoadworkAggregator {
   void remove_contained_sites();
   void rebuild(Site& site);
   Vec2 later_point(const ObjectState& st) const;
+  double extent(const ObjectState& st) const;
   Polyline ordered_points(const ObjectState& st) const;
   void add_ghosts(const Site& site, Roadwork* out) const;
   void finish(Site& site, const char* reason, Timestamp t, Roadworks* finished);

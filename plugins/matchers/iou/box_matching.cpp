@@ -65,9 +65,67 @@ Match make_match(const Detection& det, const ContourBox& contour, int di, int ci
 
 }  // namespace
 
+double ground_line_gap(const ContourBox& c, double x, double y) {
+  const Polyline& line = c.bottom_px;
+  if (line.empty()) return std::abs(c.bottom_y - y);
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    const Vec2 a = line[i], b = line[i + 1];
+    const double lo = std::min(a.x(), b.x()), hi = std::max(a.x(), b.x());
+    if (x < lo || x > hi || hi - lo <= 0) continue;
+    const double t = (x - a.x()) / (b.x() - a.x());
+    best = std::min(best, std::abs(a.y() + t * (b.y() - a.y()) - y));
+  }
+  if (std::isfinite(best)) return best;
+  // Beyond the line: its end nearest in x.
+  const Vec2* end = &line.front();
+  for (const Vec2& q : line)
+    if (std::abs(q.x() - x) < std::abs(end->x() - x)) end = &q;
+  return std::abs(end->y() - y);
+}
+
+void group_barrier_boxes(const Detections& dets, const ContourBoxes& contours, const MatchParams& p,
+                         std::vector<char>* matched, Matches* out) {
+  const size_t nd = dets.items.size();
+  std::vector<int> home(nd, -1);
+  for (size_t di = 0; di < nd; ++di) {
+    const Detection& d = dets.items[di];
+    if ((*matched)[di] || d.class_id != kBarrier || !d.box.valid()) continue;
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t ci = 0; ci < contours.boxes.size(); ++ci) {
+      const ContourBox& c = contours.boxes[ci];
+      if (!c.in_image || c.distance > p.max_distance) continue;
+      const double overlap = std::min(d.box.x1, c.box.x1) - std::max(d.box.x0, c.box.x0);
+      if (overlap < p.group_overlap * d.box.width()) continue;
+      const double gap = ground_line_gap(c, 0.5 * (d.box.x0 + d.box.x1), d.box.y1);
+      if (gap < best) { best = gap; home[di] = static_cast<int>(ci); }
+    }
+  }
+  for (size_t ci = 0; ci < contours.boxes.size(); ++ci) {
+    Box u;
+    int members = 0;
+    for (size_t di = 0; di < nd; ++di) {
+      if (home[di] != static_cast<int>(ci)) continue;
+      const Box& b = dets.items[di].box;
+      u = members == 0 ? b : Box{std::min(u.x0, b.x0), std::min(u.y0, b.y0), std::max(u.x1, b.x1), std::max(u.y1, b.y1)};
+      ++members;
+    }
+    if (members < 2) continue;
+    const double iou = box_iou(u, contours.boxes[ci].box, p.iou_kind);
+    if (!(iou > p.iou_threshold)) continue;
+    for (size_t di = 0; di < nd; ++di) {
+      if (home[di] != static_cast<int>(ci)) continue;
+      out->items.push_back(make_match(dets.items[di], contours.boxes[ci], static_cast<int>(di), static_cast<int>(ci), iou));
+      (*matched)[di] = 1;
+      --out->unmatched_detections;
+    }
+  }
+}
+
 Matches match_paper(const Detections& dets, const ContourBoxes& contours, const MatchParams& p) {
   Matches out;
   out.items.reserve(dets.items.size());
+  std::vector<char> matched(dets.items.size(), 0);
   for (size_t di = 0; di < dets.items.size(); ++di) {
     const Detection& det = dets.items[di];
     int best = -1;
@@ -87,11 +145,14 @@ Matches match_paper(const Detections& dets, const ContourBoxes& contours, const 
       continue;
     }
     out.items.push_back(make_match(det, contours.boxes[best], static_cast<int>(di), best, best_iou));
+    matched[di] = 1;
   }
+  if (p.group_barriers) group_barrier_boxes(dets, contours, p, &matched, &out);
   return out;
 }
 
 Matches match_hungarian(const Detections& dets, const ContourBoxes& contours, const MatchParams& p) {
+  // One-to-one by construction: no barrier groups here.
   Matches out;
   const int nd = static_cast<int>(dets.items.size());
   const int nall = static_cast<int>(contours.boxes.size());

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <roadwork/messages.h>
 
@@ -24,6 +25,11 @@ struct MatchParams {
   SizeMeasure size_measure = SizeMeasure::kWidth;
   double max_distance = 50.0;                // m from the vehicle origin
   CandidateChoice choice = CandidateChoice::kBottomLine;
+  // The ECU fuses abutting barriers into one long contour while the CNN boxes each element: a
+  // barrier box left unmatched joins the contour it lies on, and the union of those boxes is
+  // compared with the contour box instead (see group_barrier_boxes below).
+  bool group_barriers = true;
+  double group_overlap = 0.5;  // share of a barrier box's width that must lie on the contour box
 };
 
 bool parse_iou_kind(const std::string& s, IouKind* out);
@@ -41,6 +47,17 @@ bool is_candidate(const Detection& det, const ContourBox& contour, const MatchPa
 // The paper's matcher. A contour may be chosen by several detections (e.g. several CNN boxes on
 // one long barrier); each gives a Match.
 Matches match_paper(const Detections& dets, const ContourBoxes& contours, const MatchParams& p);
+
+// Barrier boxes not matched one by one: each joins the contour box it overlaps (by at least
+// group_overlap of its width) whose ground line passes closest to its bottom edge; where two or
+// more boxes join one contour and their union passes the IoU gate against it, each gets a match.
+// Appends to `out`; `matched[i]` marks detection i as matched already.
+void group_barrier_boxes(const Detections& dets, const ContourBoxes& contours, const MatchParams& p,
+                         std::vector<char>* matched, Matches* out);
+
+// Vertical distance (px) from (x, y) to the contour's ground line at x (its nearest end when x is
+// beyond it); falls back to bottom_y when the line has no points.
+double ground_line_gap(const ContourBox& c, double x, double y);
 
 // One-to-one assignment maximising the summed IoU over the candidates (Hungarian method).
 Matches match_hungarian(const Detections& dets, const ContourBoxes& contours, const MatchParams& p);

@@ -53,11 +53,18 @@ class PaperMatcher : public roadwork::Node {
     common_contract(c, "full");
     c.option_string("candidate_choice", "bottom_line").one_of({"bottom_line", "highest_iou"}).describe(
         "among several candidates: bottom line closest to the CNN box bottom (paper) or highest IoU");
+    c.option_bool("group_barriers", true).describe(
+        "barrier boxes left unmatched are matched as a group to the long contour they lie on "
+        "(the ECU fuses abutting barriers; the CNN boxes each element)");
+    c.option_double("group_overlap", 0.5).range(0.0, 1.0).describe(
+        "share of a barrier box's width that must lie on a contour box to join its group");
   }
   Status open(OpenContext& ctx) override {
     ROADWORK_RETURN_IF_ERROR(read_common(ctx.options(), &params_));
     if (!m::parse_candidate_choice(ctx.options().get_string("candidate_choice"), &params_.choice))
       return Status::invalid("candidate_choice must be bottom_line or highest_iou");
+    params_.group_barriers = ctx.options().get_bool("group_barriers");
+    params_.group_overlap = ctx.options().get_double("group_overlap");
     return Status::ok();
   }
   Status process(Context& ctx) override {

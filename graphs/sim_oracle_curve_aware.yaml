@@ -1,0 +1,37 @@
+description: As sim_oracle.yaml with the curve-aware grouping rule (aggregator.curve_aware)
+# roadwork run graphs/sim_oracle_curve_aware.yaml --out DIR  ->  DIR/roadworks.geojson, summary.txt, annotated.avi, truth.geojson
+# Fast runs (tests): --set render=false --set video=""
+progress: lidar/objects
+parameters:
+  scenario: ../scenarios/urban_lane_closure.yaml
+  speed_kmh: 0          # 0: the scenario's speed profile; the study drives 30/50/80/100
+  seed: -1              # simulator seed; -1: the scenario's
+  noise_m: -1           # LiDAR contour noise SD (m); -1: the scenario's (0.10)
+  render: true          # false: no camera frames (the oracle needs none), no video frames
+  video: annotated.avi  # "" = no video
+  detector_seed: 0
+nodes:
+  - name: rig
+    subgraph: subgraphs/sim_rig.yaml
+    options: {scenario: $(scenario), speed_kmh: $(speed_kmh), seed: $(seed), noise_m: $(noise_m), render: $(render)}
+    outputs: {IMAGE: camera/image, INFO: camera/info, TRUTH: camera/truth, OBJECTS: lidar/objects, ODOM: odom,
+              ORIGIN: geo/origin}
+
+  # The paper's camera processing: one detection pass per LiDAR scan, on the latest frame.
+  - name: detector
+    type: detector.oracle
+    options: {seed: $(detector_seed)}
+    inputs: {TRUTH: camera/truth, TRIGGER: lidar/objects}
+    outputs: {DETECTIONS: detections}
+
+  - name: fusion
+    subgraph: subgraphs/fusion_curve_aware.yaml
+    inputs: {OBJECTS: lidar/objects, DETECTIONS: detections, INFO: camera/info, ODOM: odom, ORIGIN: geo/origin}
+    outputs: {CONTOURS: contours, MATCHES: matches, TRACKED: tracked, ACTIVE: roadworks/active,
+              FINISHED: roadworks/finished}
+
+  - name: outputs
+    subgraph: subgraphs/outputs.yaml
+    options: {video: $(video)}
+    inputs: {ACTIVE: roadworks/active, FINISHED: roadworks/finished, DETECTIONS: detections, CONTOURS: contours,
+             IMAGE: camera/image, INFO: camera/info, ODOM: odom}
