@@ -18,3 +18,7 @@ roadwork_add_test(detector_oracle_test LABEL detector
   SOURCES oracle_test.cpp
   LIBRARIES roadwork_oracle_model)
 add_dependencies(detector_oracle_test roadwork_detector_oracle)
+
+roadwork_add_test(detector_eval_metrics_test LABEL detector
+  SOURCES eval_metrics_test.cpp
+  LIBRARIES roadwork_eval_detector_metrics)

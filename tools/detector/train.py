@@ -29,6 +29,25 @@ from rwdet.loss import DetectionLoss  # noqa: E402
 from rwdet.model import CLASS_NAMES, RoadworkYolo, count_parameters  # noqa: E402
 
 THRESHOLDS = (0.75, 0.70, 0.70, 0.70)
+ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+# Scenarios of the suite the model never sees in training (the evaluation's unseen drives).
+HOLDOUT = ("left_lane_closure", "curve_barrier_closure", "intersection_blockage", "trap_red_white_posts")
+
+
+def has_sites(path):
+    with open(path) as f:
+        return any(line.startswith("sites:") for line in f)
+
+
+def suite(scenario_dir, holdout, held_out):
+    """Scenario files of the suite (those tagged `long` excluded), either the training part or the held-out part."""
+    def tagged_long(path):
+        with open(path) as f:
+            return any(line.startswith("tags:") and "long" in line for line in f)
+    names = sorted(f for f in os.listdir(scenario_dir)
+                   if f.endswith(".yaml") and not tagged_long(os.path.join(scenario_dir, f)))
+    keep = [f for f in names if (os.path.splitext(f)[0] in holdout) == held_out]
+    return [os.path.join(scenario_dir, f) for f in keep]
 
 
 def log(msg):
@@ -63,15 +82,57 @@ class EMA:
                 v.copy_(msd[k])
 
 
-def batches(ds, order, batch, aug):
+def crop(img, lab, size, rng, object_bias=0.7):
+    """A size=(w, h) window of the network-input-sized image, centred on a random object most of
+    the time: objects keep their pixel scale while a step costs a fraction of a full frame."""
+    cw, ch = size
+    h, w = img.shape[:2]
+    if len(lab) and rng.random() < object_bias:
+        o = lab[int(rng.integers(len(lab)))]
+        cx = (o[1] + o[3]) / 2 + rng.uniform(-0.4, 0.4) * cw
+        cy = (o[2] + o[4]) / 2 + rng.uniform(-0.4, 0.4) * ch
+        x0 = int(np.clip(cx - cw / 2, 0, w - cw))
+        y0 = int(np.clip(cy - ch / 2, 0, h - ch))
+    else:
+        x0, y0 = int(rng.integers(0, w - cw + 1)), int(rng.integers(0, h - ch + 1))
+    out = img[y0:y0 + ch, x0:x0 + cw]
+    if len(lab):
+        lab = lab.copy()
+        area = (lab[:, 3] - lab[:, 1]) * (lab[:, 4] - lab[:, 2])
+        lab[:, [1, 3]] = (lab[:, [1, 3]] - x0).clip(0, cw)
+        lab[:, [2, 4]] = (lab[:, [2, 4]] - y0).clip(0, ch)
+        kept = (lab[:, 3] - lab[:, 1]) * (lab[:, 4] - lab[:, 2])
+        lab = lab[(kept > 0.4 * area) & (lab[:, 3] - lab[:, 1] >= 1.5) & (lab[:, 4] - lab[:, 2] >= 2.5)]
+    return out, lab
+
+
+def batches(ds, order, batch, aug, crop_size=None, rng=None):
     for i in range(0, len(order) - batch + 1, batch):
         imgs, targets = [], []
         for j in order[i:i + batch]:
             img, lab = aug(ds.images[j], ds.labels[j]) if aug else (ds.images[j], ds.labels[j])
+            if crop_size:
+                img, lab = crop(img, lab, crop_size, rng)
             imgs.append(img[:, :, ::-1].transpose(2, 0, 1))  # BGR HWC -> RGB CHW
             targets.append(torch.from_numpy(np.ascontiguousarray(lab)))
         x = torch.from_numpy(np.ascontiguousarray(np.stack(imgs))).float().div_(255.0)
         yield x, targets
+
+
+@torch.no_grad()
+def recalibrate_bn(model, ds, rng, frames=128, batch=8):
+    """BatchNorm statistics from whole frames: training saw crops centred on objects, inference
+    sees full frames (mostly sky and road)."""
+    bns = [m for m in model.modules() if isinstance(m, torch.nn.BatchNorm2d)]
+    for m in bns:
+        m.reset_running_stats()
+        m.momentum = None  # cumulative average
+    model.train()
+    idx = rng.permutation(len(ds))[:frames]
+    for x, _ in batches(ds, idx, batch, None):
+        model(x)
+    model.eval()
+    log(f"batch-norm statistics recomputed on {len(idx)} full frames")
 
 
 def nms(boxes, scores, iou):
@@ -153,14 +214,20 @@ def main():
     ap.add_argument("--work", default="/tmp/roadwork-train", help="folder for renders and checkpoints")
     ap.add_argument("--data", nargs="*", help="existing YOLO-format training folders (instead of rendering)")
     ap.add_argument("--val", nargs="*", help="existing validation folders (default: a rendered one)")
-    ap.add_argument("--render-args", default="--all --speeds 30,50,80 --every 3 --seed 11 --size full --background-fraction 0.6",
-                    help="arguments for render-dataset (training set)")
-    ap.add_argument("--val-render-args", default="--all --speeds 50 --every 7 --seed 23 --size full --background-fraction 0.6",
-                    help="arguments for render-dataset (validation set)")
+    ap.add_argument("--scenario-dir", default=os.path.join(ROOT, "scenarios"), help="the scenario suite")
+    ap.add_argument("--holdout", default=",".join(HOLDOUT),
+                    help="scenarios (names) never rendered for training: evaluation only")
+    ap.add_argument("--render-args", default="--speeds 30,50,80 --every 3 --seed 11 --size full --background-fraction 0.6",
+                    help="arguments for render-dataset (training set), besides --scenarios")
+    ap.add_argument("--trap-render-args", default="--speeds 30,50,80 --every 4 --seed 11 --size full",
+                    help="arguments for render-dataset for the drives without roadwork (all background frames)")
+    ap.add_argument("--val-render-args", default="--speeds 50 --every 7 --seed 23 --size full --background-fraction 0.6",
+                    help="arguments for render-dataset (validation set: the held-out scenarios)")
     ap.add_argument("--out", default="models", help="where the exported model goes")
     ap.add_argument("--stem", default="roadwork_yolo")
-    ap.add_argument("--epochs", type=int, default=12)
-    ap.add_argument("--batch", type=int, default=8)
+    ap.add_argument("--epochs", type=int, default=4)
+    ap.add_argument("--batch", type=int, default=16)
+    ap.add_argument("--crop", default="320,192", help="train on W,H windows of the input-sized frames ('' = full frames)")
     ap.add_argument("--lr", type=float, default=2e-3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--imgsz", default="352,640", help="network input H,W")
@@ -181,13 +248,21 @@ def main():
     else:
         if not a.sim:
             ap.error("give --sim (to render) or --data")
-        train_dirs = [os.path.join(a.work, "train")]
-        render(a.sim, train_dirs[0], a.render_args.split())
+        holdout = set(filter(None, a.holdout.split(",")))
+        train_dirs = [os.path.join(a.work, "train"), os.path.join(a.work, "traps")]
+        scen = suite(a.scenario_dir, holdout, False)
+        render(a.sim, train_dirs[0], ["--scenarios"] + [f for f in scen if has_sites(f)] + a.render_args.split())
+        # Drives without roadwork: render-dataset sizes the background share per drive from its
+        # labelled frames, which would keep none of these, so they are rendered on their own.
+        traps = [f for f in scen if not has_sites(f)]
+        if traps:
+            render(a.sim, train_dirs[1], ["--scenarios"] + traps + a.trap_render_args.split())
     if a.val is not None:
         val_dirs = a.val
     elif a.sim:
+        holdout = set(filter(None, a.holdout.split(",")))
         val_dirs = [os.path.join(a.work, "val")]
-        render(a.sim, val_dirs[0], a.val_render_args.split())
+        render(a.sim, val_dirs[0], ["--scenarios"] + suite(a.scenario_dir, holdout, True) + a.val_render_args.split())
     else:
         val_dirs = []
 
@@ -206,19 +281,19 @@ def main():
     opt = torch.optim.AdamW([{"params": decay, "weight_decay": 5e-4}, {"params": no_decay, "weight_decay": 0.0}],
                             lr=a.lr, betas=(0.9, 0.999))
     loss_fn = DetectionLoss(nc)
+    crop_size = tuple(int(v) for v in a.crop.split(",")) if a.crop else None
     aug = Augmenter(rng)
     steps_per_epoch = len(train) // a.batch
     total = steps_per_epoch * a.epochs
     warmup = min(300, total // 10)
     step = 0
+    run, n_run, te = np.zeros(3), 0, time.time()
     history = []
     stopped_early = False
     for epoch in range(a.epochs):
         model.train()
         order = rng.permutation(len(train))
-        run = np.zeros(3)
-        te = time.time()
-        for x, targets in batches(train, order, a.batch, aug):
+        for x, targets in batches(train, order, a.batch, aug, crop_size, rng):
             lr = a.lr * (step / warmup if step < warmup else 0.01 + 0.99 * 0.5 * (1 + math.cos(math.pi * (step - warmup) / max(1, total - warmup))))
             for g in opt.param_groups:
                 g["lr"] = lr
@@ -229,19 +304,21 @@ def main():
             opt.step()
             ema.update(model)
             run += parts.numpy()
+            n_run += 1
             step += 1
             if step % 50 == 0:
-                r = run / 50
+                r = run / n_run
                 log(f"epoch {epoch + 1}/{a.epochs} step {step}/{total} lr {lr:.2e} box {r[0]:.3f} cls {r[1]:.3f} dfl {r[2]:.3f} "
-                    f"({a.batch * 50 / (time.time() - te):.1f} img/s)")
+                    f"({a.batch * n_run / (time.time() - te):.1f} img/s)")
                 run[:] = 0
+                n_run = 0
                 te = time.time()
             if a.max_minutes and time.time() - t0 > a.max_minutes * 60:
                 stopped_early = True
                 break
         save_checkpoint(os.path.join(a.work, "last.pt"), ema.model, CLASS_NAMES, {"epoch": epoch + 1})
         entry = {"epoch": epoch + 1, "minutes": (time.time() - t0) / 60}
-        if val is not None and (epoch + 1 == a.epochs or stopped_early or (epoch + 1) % 4 == 0):
+        if val is not None and (epoch + 1 == a.epochs or stopped_early or epoch == 0 or (epoch + 1) % 3 == 0):
             entry["val"] = quick_eval(ema.model, val, nc)
             log("val: " + ", ".join(f"{k} P {v['precision']:.3f} R {v['recall']:.3f}" for k, v in entry["val"].items()))
         history.append(entry)
@@ -249,6 +326,7 @@ def main():
             log("time limit reached, stopping")
             break
 
+    recalibrate_bn(ema.model, train, rng)
     written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES)
     summary = {"seed": a.seed, "epochs": a.epochs, "steps": step, "batch": a.batch, "lr": a.lr,
                "parameters": count_parameters(model), "train_dirs": train_dirs, "val_dirs": val_dirs,

@@ -1,0 +1,50 @@
+// Detection metrics as the paper reports them for YOLO: per-class precision, recall, F1 and
+// accuracy from a confusion matrix that includes background, at the class thresholds and at a
+// near-zero threshold, plus F1-confidence curves.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <roadwork/messages.h>
+
+namespace roadwork::evaldet {
+
+inline constexpr int kBackground = kNumClasses;  // last row/column of the confusion matrix
+using Matrix = std::array<std::array<long, kNumClasses + 1>, kNumClasses + 1>;  // [predicted][true]
+
+struct GroundTruth {
+  std::vector<std::pair<int, Box>> objects;  // labelled roadwork objects (class, box)
+  std::vector<Box> ignore;                   // roadwork objects not labelled (too far, hidden, tiny)
+};
+
+// Precision without predictions, recall without truths: reported as "-" / null.
+inline constexpr double kUndefined = -1.0;
+
+struct ClassMetrics {
+  long tp = 0, fp = 0, fn = 0, tn = 0;
+  double precision = 0, recall = 0, f1 = 0, accuracy = 0;
+};
+
+struct Summary {
+  Matrix confusion{};
+  std::array<ClassMetrics, kNumClasses> per_class{};
+  long images = 0;
+};
+
+// Adds one image to `m`. Predictions and truths are paired greedily by IoU (highest first,
+// class-agnostic, IoU >= iou_threshold) as Ultralytics' confusion matrix does: a pair counts at
+// [pred class][true class]; an unpaired truth at [background][class]; an unpaired prediction at
+// [class][background] unless it overlaps an ignored object by iou_threshold (then it is not
+// counted: detecting a roadwork object 60 m away is not a false positive).
+void accumulate(const std::vector<Detection>& predictions, const GroundTruth& truth, double iou_threshold, Matrix* m);
+
+// Per-class metrics of a confusion matrix. accuracy = (TP + TN) / (TP + TN + FP + FN), TN being
+// every event with neither prediction nor truth of that class.
+std::array<ClassMetrics, kNumClasses> metrics(const Matrix& m);
+
+// Keeps the predictions whose score reaches their class's threshold.
+std::vector<Detection> above(const std::vector<Detection>& predictions, const std::array<float, kNumClasses>& thresholds);
+
+}  // namespace roadwork::evaldet

@@ -1,0 +1,404 @@
+// roadwork-eval-detector (`roadwork eval-detector`): runs a detector node type from the plugin
+// registry over a held-out rendered dataset (roadwork-sim render-dataset) and reports per-class
+// precision, recall, F1 and accuracy with the confusion matrix (background included) at the
+// class thresholds and at 0.001, as a table, as JSON, and as F1-confidence curves (PNG).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <roadwork/geometry.h>
+#include <roadwork/opencv.h>
+#include <roadwork/testing.h>
+
+#include "detector_metrics.h"
+
+namespace fs = std::filesystem;
+using namespace roadwork;
+using evaldet::kBackground;
+
+namespace {
+
+const char* const kUsage =
+    "usage: roadwork eval-detector --data DIR [--data DIR ...] [--model FILE] [--type TYPE]\n"
+    "                              [--set OPTION=VALUE ...] [--iou 0.5] [--out DIR] [--limit N]\n"
+    "\n"
+    "  --data DIR   a rendered set: DIR/images/*.jpg, DIR/labels/*.txt (YOLO), DIR/frames.jsonl\n"
+    "               (truth of every object: roadwork objects that are not labelled, e.g. beyond\n"
+    "               50 m, are ignored rather than counted as false positives)\n"
+    "  --type TYPE  detector node type (default detector.yolo_opencv; detector.yolo_torch, ...)\n"
+    "  --model FILE the node's `model` option (default models/roadwork_yolo.onnx)\n"
+    "  --set K=V    any node option; threshold_* set the class thresholds of the report (the\n"
+    "               node itself runs at 0.001 so both reports come from one pass)\n"
+    "  --iou X      IoU for a prediction to match a truth (default 0.5)\n"
+    "  --out DIR    writes DIR/eval_detector.json and DIR/f1_confidence.png (default out/eval-detector)\n";
+
+const char* const kThresholdOption[kNumClasses] = {"threshold_barrier", "threshold_traffic_cone",
+                                                   "threshold_panel_pass_left", "threshold_panel_pass_right"};
+
+struct Frame {
+  std::string name;
+  std::string image;
+  evaldet::GroundTruth truth;
+};
+
+bool read_labels(const std::string& path, int w, int h, evaldet::GroundTruth* gt) {
+  std::ifstream f(path);
+  if (!f) return true;  // a frame without a label file is a background frame
+  std::string line;
+  while (std::getline(f, line)) {
+    std::istringstream ss(line);
+    int c;
+    double cx, cy, bw, bh;
+    if (!(ss >> c >> cx >> cy >> bw >> bh)) continue;
+    if (c < 0 || c >= kNumClasses) return false;
+    gt->objects.emplace_back(c, Box{(cx - bw / 2) * w, (cy - bh / 2) * h, (cx + bw / 2) * w, (cy + bh / 2) * h});
+  }
+  return true;
+}
+
+// Roadwork objects in the full truth that carry no label become ignore regions.
+void add_ignores(const nlohmann::json& truth, double sx, double sy, evaldet::GroundTruth* gt) {
+  for (const auto& t : truth) {
+    if (t.value("class_id", -1) < 0) continue;
+    const auto& b = t.at("box");
+    const Box box{b[0].get<double>() * sx, b[1].get<double>() * sy, b[2].get<double>() * sx, b[3].get<double>() * sy};
+    bool labelled = false;
+    for (const auto& [c, l] : gt->objects) labelled = labelled || geometry::iou(box, l) > 0.9;
+    if (!labelled) gt->ignore.push_back(box);
+  }
+}
+
+bool load_set(const std::string& dir, std::vector<Frame>* frames, std::string* err) {
+  const fs::path root(dir);
+  if (!fs::is_directory(root / "images")) {
+    *err = dir + ": no images/ folder (expected a roadwork-sim render-dataset output)";
+    return false;
+  }
+  std::map<std::string, nlohmann::json> records;
+  if (std::ifstream idx(root / "frames.jsonl"); idx) {
+    std::string line;
+    while (std::getline(idx, line)) {
+      if (line.empty()) continue;
+      auto j = nlohmann::json::parse(line, nullptr, false);
+      if (j.is_discarded() || !j.contains("name")) {
+        *err = (root / "frames.jsonl").string() + ": malformed line";
+        return false;
+      }
+      records[j["name"].get<std::string>()] = std::move(j);
+    }
+  }
+  std::vector<fs::path> images;
+  for (const auto& e : fs::directory_iterator(root / "images")) {
+    const auto ext = e.path().extension().string();
+    if (ext == ".jpg" || ext == ".jpeg" || ext == ".png") images.push_back(e.path());
+  }
+  std::sort(images.begin(), images.end());
+  for (const auto& p : images) {
+    Frame f;
+    f.name = p.stem().string();
+    f.image = p.string();
+    const auto rec = records.find(f.name);
+    // Label coordinates are normalised; the image size comes from the index or the file itself.
+    int w = 0, h = 0;
+    if (rec != records.end()) {
+      w = rec->second.value("image_width", 0);
+      h = rec->second.value("image_height", 0);
+    }
+    if (w <= 0 || h <= 0) {
+      const cv::Mat m = cv::imread(f.image, cv::IMREAD_REDUCED_GRAYSCALE_8);
+      if (m.empty()) {
+        *err = "cannot read " + f.image;
+        return false;
+      }
+      const cv::Mat full = cv::imread(f.image);
+      w = full.cols;
+      h = full.rows;
+    }
+    if (!read_labels((root / "labels" / (f.name + ".txt")).string(), w, h, &f.truth)) {
+      *err = (root / "labels" / (f.name + ".txt")).string() + ": class id outside 0..3";
+      return false;
+    }
+    if (rec != records.end() && rec->second.contains("truth")) {
+      const double tw = rec->second.value("truth_image_width", w), th = rec->second.value("truth_image_height", h);
+      add_ignores(rec->second["truth"], w / tw, h / th, &f.truth);
+    } else if (std::ifstream ig(root / "ignore" / (f.name + ".txt")); ig) {
+      evaldet::GroundTruth tmp;
+      read_labels((root / "ignore" / (f.name + ".txt")).string(), w, h, &tmp);
+      for (const auto& [c, b] : tmp.objects) f.truth.ignore.push_back(b);
+    }
+    frames->push_back(std::move(f));
+  }
+  if (images.empty()) {
+    *err = dir + ": no images";
+    return false;
+  }
+  return true;
+}
+
+std::string fmt(double v, int prec = 3) {
+  if (v < 0) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(prec) << v;
+  return s.str();
+}
+
+nlohmann::json num(double v) { return v < 0 ? nlohmann::json(nullptr) : nlohmann::json(v); }
+
+void print_report(const std::string& title, const evaldet::Matrix& m, std::ostream& os) {
+  const auto r = evaldet::metrics(m);
+  os << "\n" << title << "\n";
+  os << "  class              precision  recall     F1  accuracy     TP     FP     FN\n";
+  for (int c = 0; c < kNumClasses; ++c)
+    os << "  " << std::left << std::setw(18) << class_name(c) << std::right << std::setw(10) << fmt(r[c].precision)
+       << std::setw(8) << fmt(r[c].recall) << std::setw(7) << fmt(r[c].f1) << std::setw(10) << fmt(r[c].accuracy)
+       << std::setw(7) << r[c].tp << std::setw(7) << r[c].fp << std::setw(7) << r[c].fn << "\n";
+  os << "  confusion matrix (rows: predicted, columns: true)\n  " << std::setw(18) << "";
+  static const char* const kShort[] = {"barrier", "cone", "pass_left", "pass_right", "background"};
+  for (int k = 0; k <= kNumClasses; ++k) os << std::setw(11) << kShort[k];
+  os << "\n";
+  for (int p = 0; p <= kNumClasses; ++p) {
+    os << "  " << std::left << std::setw(18) << kShort[p] << std::right;
+    for (int t = 0; t <= kNumClasses; ++t) os << std::setw(11) << (p == kBackground && t == kBackground ? std::string("-") : std::to_string(m[p][t]));
+    os << "\n";
+  }
+}
+
+nlohmann::json report_json(const evaldet::Matrix& m, const std::array<float, kNumClasses>& thr) {
+  const auto r = evaldet::metrics(m);
+  nlohmann::json j;
+  for (int c = 0; c < kNumClasses; ++c)
+    j["classes"][class_name(c)] = {{"threshold", thr[c]},   {"precision", num(r[c].precision)}, {"recall", num(r[c].recall)},
+                                   {"f1", num(r[c].f1)},    {"accuracy", num(r[c].accuracy)},   {"tp", r[c].tp},
+                                   {"fp", r[c].fp},         {"fn", r[c].fn},                    {"tn", r[c].tn}};
+  nlohmann::json cm = nlohmann::json::array();
+  for (const auto& row : m) cm.push_back(std::vector<long>(row.begin(), row.end()));
+  j["confusion_matrix"] = cm;
+  j["confusion_axes"] = {{"rows", "predicted"}, {"columns", "true"},
+                         {"order", {"barrier", "traffic_cone", "panel_pass_left", "panel_pass_right", "background"}}};
+  return j;
+}
+
+void draw_curves(const std::vector<double>& conf, const std::vector<std::array<double, kNumClasses>>& f1,
+                 const std::array<float, kNumClasses>& thr, const std::array<bool, kNumClasses>& has_truth,
+                 const std::string& path) {
+  const int W = 960, H = 640, L = 80, R = 220, T = 50, B = 70;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  auto px = [&](double x, double y) { return cv::Point(L + static_cast<int>(x * (W - L - R)), H - B - static_cast<int>(y * (H - T - B))); };
+  for (int i = 0; i <= 10; ++i) {
+    cv::line(img, px(i / 10.0, 0), px(i / 10.0, 1), cv::Scalar(225, 225, 225), 1);
+    cv::line(img, px(0, i / 10.0), px(1, i / 10.0), cv::Scalar(225, 225, 225), 1);
+    cv::putText(img, fmt(i / 10.0, 1), px(i / 10.0, 0) + cv::Point(-12, 22), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+    cv::putText(img, fmt(i / 10.0, 1), px(0, i / 10.0) + cv::Point(-40, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
+  cv::rectangle(img, px(0, 1), px(1, 0), cv::Scalar(0, 0, 0), 1);
+  cv::putText(img, "confidence", cv::Point(L + (W - L - R) / 2 - 40, H - 20), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "F1", cv::Point(20, T + (H - T - B) / 2), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "F1-confidence per class (held-out renders)", cv::Point(L, 30), cv::FONT_HERSHEY_SIMPLEX, 0.65, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const cv::Scalar colors[kNumClasses] = {cv::Scalar(40, 40, 220), cv::Scalar(0, 140, 255), cv::Scalar(200, 120, 0), cv::Scalar(160, 0, 160)};
+  int legend = 0;
+  for (int c = 0; c < kNumClasses; ++c) {
+    if (!has_truth[c]) continue;
+    std::vector<cv::Point> pts;
+    for (std::size_t i = 0; i < conf.size(); ++i) pts.push_back(px(conf[i], std::max(0.0, f1[i][c])));
+    cv::polylines(img, pts, false, colors[c], 2, cv::LINE_AA);
+    // marker at the class threshold
+    std::size_t k = 0;
+    while (k + 1 < conf.size() && conf[k] < thr[c]) ++k;
+    cv::circle(img, px(conf[k], std::max(0.0, f1[k][c])), 6, colors[c], 2, cv::LINE_AA);
+    const cv::Point lp(W - R + 15, T + 20 + 28 * legend++);
+    cv::line(img, lp, lp + cv::Point(30, 0), colors[c], 3);
+    cv::putText(img, class_name(c), lp + cv::Point(38, 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::putText(img, "o = class threshold", cv::Point(W - R + 15, T + 20 + 28 * legend), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  cv::imwrite(path, img);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> data;
+  std::string type = "detector.yolo_opencv", model, out_dir = "out/eval-detector";
+  testing::OptionStrings sets;
+  double iou = 0.5;
+  long limit = 0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* what) -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << "eval-detector: " << a << " needs " << what << "\n" << kUsage;
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--data") data.push_back(value("a folder"));
+    else if (a == "--type") type = value("a node type");
+    else if (a == "--model") model = value("a file");
+    else if (a == "--out") out_dir = value("a folder");
+    else if (a == "--iou") iou = std::stod(value("a number"));
+    else if (a == "--limit") limit = std::stol(value("a count"));
+    else if (a == "--set") {
+      const std::string kv = value("OPTION=VALUE");
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) {
+        std::cerr << "eval-detector: --set expects OPTION=VALUE, got '" << kv << "'\n";
+        return 2;
+      }
+      sets[kv.substr(0, eq)] = kv.substr(eq + 1);
+    } else if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    } else {
+      std::cerr << "eval-detector: unknown argument '" << a << "'\n" << kUsage;
+      return 2;
+    }
+  }
+  if (data.empty()) {
+    std::cerr << "eval-detector: give at least one --data DIR\n" << kUsage;
+    return 2;
+  }
+  if (!(iou > 0 && iou <= 1)) {
+    std::cerr << "eval-detector: --iou must be in (0, 1]\n";
+    return 2;
+  }
+
+  std::vector<Frame> frames;
+  for (const auto& d : data) {
+    std::string err;
+    if (!load_set(d, &frames, &err)) {
+      std::cerr << "eval-detector: " << err << "\n";
+      return 2;
+    }
+  }
+  if (limit > 0 && static_cast<long>(frames.size()) > limit) frames.resize(static_cast<std::size_t>(limit));
+
+  // Class thresholds of the report: the paper's unless set; the node runs at 0.001.
+  std::array<float, kNumClasses> thr{{0.75f, 0.70f, 0.70f, 0.70f}};
+  testing::OptionStrings options = sets;
+  for (int c = 0; c < kNumClasses; ++c) {
+    if (auto it = sets.find(kThresholdOption[c]); it != sets.end()) thr[c] = std::stof(it->second);
+    options[kThresholdOption[c]] = "0.001";
+  }
+  if (!model.empty()) options["model"] = model;
+  else if (!options.count("model") && type.rfind("detector.yolo", 0) == 0) options["model"] = "models/roadwork_yolo.onnx";
+  if (!options.count("max_detections")) options["max_detections"] = "300";
+  if (!options.count("image_width")) options["image_width"] = "0";
+  if (!options.count("image_height")) options["image_height"] = "0";
+
+  auto runner = testing::NodeRunner::from_type(type, options);
+  const int kSteps = 101;
+  std::vector<double> conf(kSteps);
+  for (int i = 0; i < kSteps; ++i) conf[i] = i / 100.0;
+  std::vector<evaldet::Matrix> curve(kSteps, evaldet::Matrix{});
+  evaldet::Matrix at_thr{}, at_min{};
+  std::array<long, kNumClasses> truths{};
+  double infer_s = 0.0;
+  long background = 0;
+  std::size_t consumed = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const cv::Mat img = cv::imread(frames[i].image, cv::IMREAD_COLOR);
+    if (img.empty()) {
+      std::cerr << "eval-detector: cannot read " << frames[i].image << "\n";
+      return 2;
+    }
+    const Timestamp t = static_cast<Timestamp>(i + 1) * 50'000'000;
+    runner.push("IMAGE", Packet::make(t, image_from_mat(img, i)));
+    runner.push("TRIGGER", Packet::make(t, LidarObjects{}));
+    const auto t0 = std::chrono::steady_clock::now();
+    const Status s = runner.run(/*close=*/false);
+    infer_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!s) {
+      std::cerr << "eval-detector: " << s.to_string() << "\n";
+      return 1;
+    }
+    const auto& outs = runner.outputs("DETECTIONS");
+    if (outs.size() != consumed + 1) {
+      std::cerr << "eval-detector: " << type << " emitted " << outs.size() - consumed << " packets for one frame\n";
+      return 1;
+    }
+    const Detections* det = outs[consumed++].get<Detections>();
+    const auto& gt = frames[i].truth;
+    if (gt.objects.empty()) ++background;
+    for (const auto& [c, b] : gt.objects) ++truths[c];
+    evaldet::accumulate(det->items, gt, iou, &at_min);
+    evaldet::accumulate(evaldet::above(det->items, thr), gt, iou, &at_thr);
+    for (int k = 0; k < kSteps; ++k) {
+      const float v = static_cast<float>(std::max(conf[k], 0.001));
+      evaldet::accumulate(evaldet::above(det->items, {v, v, v, v}), gt, iou, &curve[k]);
+    }
+    if ((i + 1) % 200 == 0) std::cerr << "  " << i + 1 << "/" << frames.size() << " frames\n";
+  }
+  runner.run(/*close=*/true);
+
+  std::ostream& os = std::cout;
+  os << "roadwork eval-detector: " << type << " " << options["model"] << "\n"
+     << "  " << frames.size() << " frames (" << background << " background), IoU match " << iou << ", truths: ";
+  for (int c = 0; c < kNumClasses; ++c) os << (c ? ", " : "") << class_name(c) << " " << truths[c];
+  os << "\n  mean time per frame " << fmt(1000.0 * infer_s / std::max<std::size_t>(1, frames.size()), 1)
+     << " ms (preprocessing + inference + decode)\n";
+  print_report("at the class thresholds (barrier " + fmt(thr[0], 2) + ", cone " + fmt(thr[1], 2) + ", pass_left " +
+                   fmt(thr[2], 2) + ", pass_right " + fmt(thr[3], 2) + ")",
+               at_thr, os);
+  print_report("at confidence 0.001", at_min, os);
+
+  std::vector<std::array<double, kNumClasses>> f1(kSteps);
+  nlohmann::json curves = nlohmann::json::object();
+  for (int k = 0; k < kSteps; ++k) {
+    const auto r = evaldet::metrics(curve[k]);
+    for (int c = 0; c < kNumClasses; ++c) {
+      f1[k][c] = r[c].f1;
+      curves[class_name(c)]["f1"].push_back(num(r[c].f1));
+      curves[class_name(c)]["precision"].push_back(num(r[c].precision));
+      curves[class_name(c)]["recall"].push_back(num(r[c].recall));
+    }
+  }
+  os << "\n  best F1 per class: ";
+  for (int c = 0; c < kNumClasses; ++c) {
+    int best = 0;
+    for (int k = 1; k < kSteps; ++k)
+      if (f1[k][c] > f1[best][c]) best = k;
+    os << (c ? ", " : "") << class_name(c) << " " << fmt(f1[best][c]) << " at " << fmt(conf[best], 2);
+  }
+  os << "\n";
+
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  nlohmann::json j;
+  j["type"] = type;
+  j["options"] = options;
+  j["data"] = data;
+  j["frames"] = frames.size();
+  j["background_frames"] = background;
+  j["iou_threshold"] = iou;
+  j["mean_ms_per_frame"] = 1000.0 * infer_s / std::max<std::size_t>(1, frames.size());
+  for (int c = 0; c < kNumClasses; ++c) j["truths"][class_name(c)] = truths[c];
+  j["at_class_thresholds"] = report_json(at_thr, thr);
+  j["at_0.001"] = report_json(at_min, {0.001f, 0.001f, 0.001f, 0.001f});
+  j["f1_confidence"] = {{"confidence", conf}, {"classes", curves}};
+  const fs::path json_path = fs::path(out_dir) / "eval_detector.json";
+  {
+    std::ofstream f(json_path.string() + ".tmp");
+    f << j.dump(1) << "\n";
+    if (!f) {
+      std::cerr << "eval-detector: cannot write " << json_path << "\n";
+      return 1;
+    }
+  }
+  fs::rename(json_path.string() + ".tmp", json_path, ec);
+  std::array<bool, kNumClasses> has{};
+  for (int c = 0; c < kNumClasses; ++c) has[c] = truths[c] > 0;
+  const fs::path png = fs::path(out_dir) / "f1_confidence.png";
+  draw_curves(conf, f1, thr, has, png.string());
+  os << "  wrote " << json_path.string() << " and " << png.string() << "\n";
+  return 0;
+}
