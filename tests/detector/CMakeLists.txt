@@ -22,3 +22,18 @@ add_dependencies(detector_oracle_test roadwork_detector_oracle)
 roadwork_add_test(detector_eval_metrics_test LABEL detector
   SOURCES eval_metrics_test.cpp
   LIBRARIES roadwork_eval_detector_metrics)
+
+# The real model in a whole graph (simulator + fusion + outputs): needs the plugins built.
+roadwork_add_test(detector_graph_test LABEL detector TIMEOUT 600
+  SOURCES graph_real_model_test.cpp
+  LIBRARIES roadwork_eval)
+add_dependencies(detector_graph_test roadwork_detector_yolo_opencv roadwork_sim roadwork_projectors roadwork_matchers
+  roadwork_trackers roadwork_aggregator_paper roadwork_output_geojson roadwork_output_summary roadwork_output_annotated_video)
+
+# The Python tools (training, export, conversion) with Debian's python3-torch/onnx/opencv.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME detector_python_tools
+    COMMAND /usr/bin/python3 -m unittest -v ${CMAKE_CURRENT_SOURCE_DIR}/python/test_detector_tools.py)
+  set_tests_properties(detector_python_tools PROPERTIES LABELS detector TIMEOUT 300
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

@@ -1,0 +1,135 @@
+"""Tests of the Python detector tools: the three decode forms agree, exports load in OpenCV, the
+Ultralytics converter cuts the right tensors, the loss and one training step behave."""
+import os
+import sys
+import tempfile
+import unittest
+
+import cv2
+import numpy as np
+import onnx
+import torch
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
+sys.path.insert(0, os.path.join(ROOT, "tools", "detector"))
+
+from convert_ultralytics import convert  # noqa: E402
+from rwdet.data import Augmenter, letterbox, letterbox_params  # noqa: E402
+from rwdet.decode import OpenCVDecoded, UltralyticsDecoded, decode_maps  # noqa: E402
+from rwdet.export import export_all  # noqa: E402
+from rwdet.loss import DetectionLoss, TaskAlignedAssigner, box_iou_pairwise  # noqa: E402
+from rwdet.model import RoadworkYolo, count_parameters  # noqa: E402
+
+torch.set_num_threads(1)
+
+
+def tiny():
+    torch.manual_seed(3)
+    return RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16)).eval()
+
+
+class DecodeForms(unittest.TestCase):
+    def test_reference_opencv_and_ultralytics_forms_agree(self):
+        m = tiny()
+        x = torch.rand(1, 3, 352, 640)
+        with torch.no_grad():
+            ref = decode_maps(m(x), 4)
+            a = OpenCVDecoded(m, (352, 640))(x)
+            u = UltralyticsDecoded(m, (352, 640))(x)
+        self.assertEqual(tuple(ref.shape), (1, 8, 4620))
+        self.assertLess((ref - a).abs().max().item(), 1e-3)
+        self.assertLess((ref - u).abs().max().item(), 1e-3)
+
+    def test_shipped_size_is_within_the_brief(self):
+        n = count_parameters(RoadworkYolo())
+        self.assertGreater(n, 300_000)
+        self.assertLess(n, 1_000_000)
+
+
+class Exports(unittest.TestCase):
+    def test_exports_run_in_opencv_and_conversion_matches_raw(self):
+        m = tiny()
+        with tempfile.TemporaryDirectory() as d:
+            files = export_all(m, d, "t", ultralytics_style=True, torchscript=False)
+            md = {p.key: p.value for p in onnx.load(files["decoded"]).metadata_props}
+            self.assertEqual(md["names"], "{0: 'barrier', 1: 'traffic_cone', 2: 'panel_pass_left', 3: 'panel_pass_right'}")
+            x = np.random.default_rng(0).random((1, 3, 352, 640), dtype=np.float32)
+            with torch.no_grad():
+                ref = decode_maps(m.fuse()(torch.from_numpy(x)), 4).numpy()
+            net = cv2.dnn.readNetFromONNX(files["decoded"])
+            net.setInput(x)
+            self.assertLess(np.abs(net.forward() - ref).max(), 1e-3)
+            with self.assertRaises(cv2.error):
+                cv2.dnn.readNetFromONNX(files["ultralytics"])  # what OpenCV 4.6 makes of the Ultralytics head
+            conv = os.path.join(d, "conv.onnx")
+            shapes = convert(files["ultralytics"], conv)
+            self.assertEqual(shapes, [[1, 68, 44, 80], [1, 68, 22, 40], [1, 68, 11, 20]])
+            outs = []
+            for f in (files["raw"], conv):
+                net = cv2.dnn.readNetFromONNX(f)
+                net.setInput(x)
+                outs.append(sorted(net.forward(net.getUnconnectedOutLayersNames()), key=lambda a: -a.size))
+            for a, b in zip(*outs):
+                self.assertLess(np.abs(a - b).max(), 1e-4)
+            conv_md = {p.key: p.value for p in onnx.load(conv).metadata_props}
+            self.assertEqual(conv_md["names"], md["names"])
+            self.assertEqual(conv_md["roadwork_layout"], "raw")
+
+
+class Letterbox(unittest.TestCase):
+    def test_matches_the_cpp_mapping(self):
+        self.assertEqual(letterbox_params(1820, 940, 640, 352)[1:], (640, 331, 0, 10))
+        img = np.full((940, 1820, 3), 200, np.uint8)
+        out, (sx, sy, px, py) = letterbox(img, 640, 352)
+        self.assertEqual(out.shape, (352, 640, 3))
+        self.assertTrue((out[:10] == 114).all() and (out[341:] == 114).all() and (out[10:341] == 200).all())
+        self.assertAlmostEqual(sy, 331 / 940)
+
+
+class Loss(unittest.TestCase):
+    def test_ciou_of_identical_boxes_is_one(self):
+        b = torch.tensor([[10.0, 20.0, 50.0, 80.0]])
+        self.assertAlmostEqual(box_iou_pairwise(b, b, ciou=True).item(), 1.0, places=5)
+
+    def test_small_boxes_still_get_anchors(self):
+        a = TaskAlignedAssigner(topk=10)
+        anchors = torch.tensor([[4.0 + 8 * i, 4.0] for i in range(10)])
+        strides = torch.full((10,), 8.0)
+        scores = torch.full((1, 10, 4), 0.5)
+        boxes = torch.tensor([[[12.0, 0.0, 20.0, 8.0]]]).repeat(1, 10, 1).view(1, 10, 4)
+        gt = torch.tensor([[[13.0, 1.0, 15.5, 7.0]]])  # 2.5 px wide, no anchor centre inside
+        _, t_scores, fg = a(scores, boxes, anchors, strides, torch.tensor([[2]]), gt, torch.tensor([[True]]))
+        self.assertTrue(fg.any())
+        self.assertEqual(int(t_scores[0][fg[0]].argmax(-1)[0]), 2)
+
+    def test_a_training_step_lowers_the_loss_on_a_fixed_batch(self):
+        torch.manual_seed(0)
+        m = RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16)).train()
+        x = torch.rand(2, 3, 192, 320)
+        t = [torch.tensor([[0, 40.0, 60.0, 120.0, 100.0]]), torch.tensor([[3, 200.0, 50.0, 212.0, 110.0]])]
+        loss_fn = DetectionLoss(4)
+        opt = torch.optim.AdamW(m.parameters(), lr=3e-3)
+        first = None
+        for _ in range(15):
+            loss, _ = loss_fn(m(x), t)
+            first = first if first is not None else loss.item()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+        self.assertLess(loss.item(), 0.7 * first)
+
+
+class Augment(unittest.TestCase):
+    def test_flip_swaps_panel_directions_and_boxes_stay_inside(self):
+        rng = np.random.default_rng(5)
+        aug = Augmenter(rng, flip=1.0, blur=0.0, erase=0.0, scale=(1.0, 1.0), translate=0.0)
+        img = np.zeros((352, 640, 3), np.uint8)
+        lab = np.array([[2, 100, 100, 110, 150], [0, 300, 100, 400, 140]], np.float32)
+        _, out = aug(img, lab)
+        self.assertEqual(out[:, 0].tolist(), [3, 0])
+        self.assertAlmostEqual(float(out[0, 1]), 640 - 110)
+        self.assertTrue((out[:, 1:] >= 0).all() and (out[:, [1, 3]] <= 640).all())
+
+
+if __name__ == "__main__":
+    unittest.main()
