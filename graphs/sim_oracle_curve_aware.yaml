@@ -10,6 +10,10 @@ parameters:
   render: true          # false: no camera frames (the oracle needs none), no video frames
   video: annotated.avi  # "" = no video
   detector_seed: 0
+  # The paper's full IoU against the assumed 1.60 m contour box can never match a 0.75 m cone
+  # (IoU ~0.47 < 0.5, docs/pipeline.md); width-only IoU finds the cone sites and changes nothing
+  # else on the suite. --set iou_kind=full gives the paper's matcher exactly.
+  iou_kind: width
 nodes:
   - name: rig
     subgraph: subgraphs/sim_rig.yaml
@@ -26,6 +30,7 @@ nodes:
 
   - name: fusion
     subgraph: subgraphs/fusion_curve_aware.yaml
+    options: {iou_kind: $(iou_kind)}
     inputs: {OBJECTS: lidar/objects, DETECTIONS: detections, INFO: camera/info, ODOM: odom, ORIGIN: geo/origin}
     outputs: {CONTOURS: contours, MATCHES: matches, TRACKED: tracked, ACTIVE: roadworks/active,
               FINISHED: roadworks/finished}

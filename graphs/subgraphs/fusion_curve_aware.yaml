@@ -2,6 +2,9 @@ description: Fusion chain with the paper's matcher and tracker, curve-aware grou
 # Inner nodes are <outer>/projector, <outer>/matcher, <outer>/tracker, <outer>/aggregator; set
 # their options from the outer graph as e.g. `matcher.iou_kind: width` or with
 # --set fusion/matcher.iou_kind=width.
+parameters:
+  iou_kind: full            # full: the paper's box IoU; width: horizontal extents only (iou_x)
+  assumed_height: 1.60      # m, the paper's upper contour (1.3 m panel + 0.3 m light)
 inputs:
   OBJECTS: lidar/objects      # LIDAR_OBJECTS: the ECU scans, vehicle frame
   DETECTIONS: detections      # DETECTIONS: CNN boxes, one packet per scan, stamped with the scan time
@@ -17,10 +20,12 @@ outputs:
 nodes:
   - name: projector
     type: projector.contour
+    options: {assumed_height: $(assumed_height)}
     inputs: {OBJECTS: lidar/objects, ODOM: odom, INFO: camera/info}
     outputs: {CONTOURS: contours}
   - name: matcher
     type: matcher.paper
+    options: {iou_kind: $(iou_kind)}
     inputs: {DETECTIONS: detections, CONTOURS: contours}
     outputs: {MATCHES: matches}
   - name: tracker

@@ -137,3 +137,34 @@ TEST(ObjectTracker, IgnoresMatchesBeyondRangeAndForgetsVanishedIds) {
   out = tracker.update(from_seconds(0.8), matched(c, {3}), c, 10.0);
   EXPECT_EQ(find(out, 3)->detections, 1);
 }
+
+TEST(ObjectTracker, AnObjectTheCnnOnlySometimesReportsIsNotConfirmed) {
+  // Matched in one frame of ten, in view in all: after 100 frames 10 detections, above T = 5,
+  // but never 5 within 17 frames (T / 0.3).
+  for (double ratio : {0.3, 0.0}) {
+    tr::TrackerParams p;
+    p.min_hit_ratio = ratio;
+    tr::ObjectTracker tracker(p);
+    auto c = scan({7});
+    bool confirmed = false;
+    for (int f = 0; f < 100; ++f) {
+      const auto out = tracker.update(from_seconds(0.08 * f), f % 10 == 0 ? matched(c, {7}) : roadwork::Matches{}, c, 0.0);
+      if (const auto* o = find(out, 7)) confirmed = confirmed || o->confirmed;
+    }
+    EXPECT_EQ(confirmed, ratio == 0.0) << "min_hit_ratio " << ratio;
+  }
+}
+
+TEST(ObjectTracker, AnObjectHiddenFirstIsConfirmedOnceTheCnnSeesIt) {
+  // In view for 60 frames but occluded for the CNN, then detected in 5 frames running.
+  tr::ObjectTracker tracker;
+  auto c = scan({8});
+  roadwork::TrackedObjects out;
+  for (int f = 0; f < 60; ++f) tracker.update(from_seconds(0.08 * f), f == 0 ? matched(c, {8}) : roadwork::Matches{}, c, 0.0);
+  for (int f = 60; f < 64; ++f) {
+    out = tracker.update(from_seconds(0.08 * f), matched(c, {8}), c, 0.0);
+    EXPECT_FALSE(find(out, 8)->confirmed);
+  }
+  out = tracker.update(from_seconds(0.08 * 64), matched(c, {8}), c, 0.0);
+  EXPECT_TRUE(find(out, 8)->confirmed);  // 5 of the last 17 frames in view
+}

@@ -50,7 +50,17 @@ TrackedObjects ObjectTracker::update(Timestamp t, const Matches& matches, const 
     if (e.last_reported == t) continue;  // an id listed twice in one scan
     e.last_reported = t;
     e.last_seen = t;
-    if (e.detections >= out.threshold) e.confirmed = true;
+    const bool now = e.last_detected == t;
+    if (now || (box.in_image && box.distance <= params_.max_distance)) e.recent = (e.recent << 1) | (now ? 1u : 0u);
+    if (e.detections >= out.threshold) {
+      if (params_.min_hit_ratio <= 0) {
+        e.confirmed = true;
+      } else {
+        const int window = std::min(64, static_cast<int>(std::ceil(out.threshold / params_.min_hit_ratio - 1e-9)));
+        const std::uint64_t mask = window >= 64 ? ~0ull : ((1ull << window) - 1);
+        if (static_cast<int>(std::bitset<64>(e.recent & mask).count()) >= out.threshold) e.confirmed = true;
+      }
+    }
     TrackedObject o;
     o.lidar_id = box.lidar_id;
     o.class_id = e.class_id;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <bitset>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -31,6 +32,11 @@ struct TrackerParams {
   ThresholdParams threshold;
   double max_distance = 50.0;   // m; matches of farther objects are not counted
   double forget_after_s = 1.0;  // an id not in the scans for this long is dropped
+  // Confirmation needs the T(v) detections within the last ceil(T(v) / min_hit_ratio) frames in
+  // which the object was in view and in range (at most 64). A real object is detected in most
+  // frames once visible; a distractor the CNN mistakes now and then would otherwise collect T(v)
+  // detections over a long approach. 0 gives the paper's plain count.
+  double min_hit_ratio = 0.3;
 };
 
 class ObjectTracker {
@@ -48,6 +54,7 @@ class ObjectTracker {
     std::array<int, kNumClasses> votes{{0, 0, 0, 0}};
     int class_id = -1;
     int detections = 0;
+    std::uint64_t recent = 0;  // one bit per frame in view and in range, newest lowest: detected
     bool confirmed = false;
     Timestamp first_seen = 0;
     Timestamp last_seen = 0;

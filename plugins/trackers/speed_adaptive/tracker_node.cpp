@@ -30,6 +30,9 @@ class SpeedAdaptiveTracker : public roadwork::Node {
         "below this speed (m/s) the upper clamp applies instead of T(v)");
     c.option_double("max_distance", 50.0).range(0.0, 1000.0).describe(
         "matches of objects farther than this (m) are not counted");
+    c.option_double("min_hit_ratio", 0.3).range(0.0, 1.0).describe(
+        "confirmation needs the T(v) detections within the last T(v)/min_hit_ratio frames in view "
+        "(rejects distractors the CNN mistakes now and then); 0: the paper's plain count");
     c.option_double("forget_after_s", 1.0).range(0.0, 3600.0).describe(
         "an object whose ECU id has not been seen for this long is forgotten (s)");
   }
@@ -46,6 +49,7 @@ class SpeedAdaptiveTracker : public roadwork::Node {
     p.threshold.min_speed = o.get_double("min_speed");
     p.max_distance = o.get_double("max_distance");
     p.forget_after_s = o.get_double("forget_after_s");
+    p.min_hit_ratio = o.get_double("min_hit_ratio");
     if (p.threshold.min_threshold > p.threshold.max_threshold)
       return Status::invalid("min_threshold must not exceed max_threshold");
     tracker_ = tr::ObjectTracker(p);

@@ -1,0 +1,204 @@
+// Graph-level tests: the simulator's scenario suite through the fusion graphs with the oracle
+// detector at 10 cm LiDAR noise, rendering off. Finished roadworks are compared with the
+// simulator's truth.geojson: every site found, none false, none on traps, start/end/far-corner
+// errors; same output on a repeated run; the bend where the paper's grouping merges across the
+// road and the curve-aware one does not; cones and the IoU kind.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <roadwork/messages.h>
+#include <roadwork/testing.h>
+
+using roadwork::Roadwork;
+using roadwork::Roadworks;
+using roadwork::Vec2;
+
+namespace {
+
+const std::string kRoot = ROADWORK_SOURCE_DIR;
+const std::string kPaper = kRoot + "/graphs/sim_oracle.yaml";
+const std::string kCurveAware = kRoot + "/graphs/sim_oracle_curve_aware.yaml";
+
+struct TrueSite {
+  std::string name;
+  Vec2 start, end, far;
+};
+
+struct Drive {
+  std::vector<TrueSite> truth;
+  std::vector<Roadwork> finished;
+};
+
+Vec2 point_of(const nlohmann::json& p) { return Vec2(p.at("x").get<double>(), p.at("y").get<double>()); }
+
+Drive drive(const std::string& graph, const std::string& scenario,
+            const std::vector<std::pair<std::string, std::string>>& sets = {}) {
+  Drive d;
+  roadwork::testing::GraphRunner g(graph);
+  g.set("scenario", kRoot + "/scenarios/" + scenario + ".yaml").set("render", "false").set("video", "\"\"");
+  for (const auto& [k, v] : sets) g.set(k, v);
+  g.collect("roadworks/finished");
+  const roadwork::Status st = g.run();
+  EXPECT_TRUE(st.is_ok()) << scenario << ": " << g.errors();
+  if (!st.is_ok()) return d;
+  for (const auto& packet : g.packets_as<Roadworks>("roadworks/finished"))
+    for (const Roadwork& r : packet->sites) d.finished.push_back(r);
+  std::ifstream in(g.out_dir() + "/truth.geojson");
+  EXPECT_TRUE(in.good()) << "no truth.geojson in " << g.out_dir();
+  const nlohmann::json truth = nlohmann::json::parse(in);
+  for (const auto& f : truth.at("features")) {
+    const auto& p = f.at("properties");
+    if (p.at("kind") != "site") continue;
+    d.truth.push_back(TrueSite{p.at("name").get<std::string>(), point_of(p.at("start")), point_of(p.at("end")),
+                               point_of(p.at("far_corner"))});
+  }
+  return d;
+}
+
+double distance_to(const Vec2& p, const roadwork::Polyline& pts) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Vec2& q : pts) best = std::min(best, (p - q).norm());
+  return best;
+}
+
+struct PointError {
+  std::string scenario, site, point;
+  double error;
+};
+
+struct Score {
+  int truth = 0, found = 0, false_sites = 0;
+  std::vector<PointError> errors;
+};
+
+// A finished roadwork is the detection of a true site when the site's start and end both lie
+// within 3 m of its outline; among several, the one with the smallest reference-point errors.
+// Every other finished roadwork is false.
+Score score(const std::string& scenario, const Drive& d) {
+  Score s;
+  s.truth = static_cast<int>(d.truth.size());
+  std::vector<char> used(d.finished.size(), 0);
+  for (const TrueSite& t : d.truth) {
+    int best = -1;
+    double best_sum = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < d.finished.size(); ++i) {
+      const Roadwork& r = d.finished[i];
+      if (used[i] || distance_to(t.start, r.outline_world) > 3.0 || distance_to(t.end, r.outline_world) > 3.0) continue;
+      const double sum = (r.start_world - t.start).norm() + (r.end_world - t.end).norm() +
+                         (r.far_corner_world - t.far).norm();
+      if (sum < best_sum) { best_sum = sum; best = static_cast<int>(i); }
+    }
+    if (best < 0) continue;
+    used[best] = 1;
+    ++s.found;
+    const Roadwork& r = d.finished[best];
+    s.errors.push_back({scenario, t.name, "start", (r.start_world - t.start).norm()});
+    s.errors.push_back({scenario, t.name, "end", (r.end_world - t.end).norm()});
+    s.errors.push_back({scenario, t.name, "far_corner", (r.far_corner_world - t.far).norm()});
+  }
+  for (char u : used) s.false_sites += !u;
+  return s;
+}
+
+bool mixes_road_sides(const Roadwork& r) {
+  return r.class_counts[roadwork::kPanelPassLeft] > 0 && r.class_counts[roadwork::kPanelPassRight] > 0;
+}
+
+}  // namespace
+
+// Every site of the suite found, none false, localized to the paper's target and better: mean
+// start/end/far-corner error <= 0.15 m, max <= 0.5 m (docs/pipeline.md has the table).
+TEST(GraphSuite, EverySiteFoundAndLocalizedWithTheOracleDetector) {
+  const std::vector<std::string> scenarios = {
+      "urban_lane_closure",  "left_lane_closure",  "urban_panels_barrier_end",  "excavation_barriers",
+      "sidewalk_excavation", "hidden_far_end",     "motorway_shoulder_closure", "motorway_lane_closure",
+      "intersection_blockage", "long_split_site",  "bend_both_sides",           "curve_barrier_closure",
+      "barrier_row_close",   "cone_temporary",     "multi_site_drive"};
+  std::vector<PointError> all;
+  std::ostringstream table;
+  for (const std::string& sc : scenarios) {
+    const Score s = score(sc, drive(kCurveAware, sc));
+    EXPECT_EQ(s.found, s.truth) << sc << ": a site was missed";
+    EXPECT_EQ(s.false_sites, 0) << sc << ": false or split sites";
+    double mean = 0.0, max = 0.0;
+    for (const auto& e : s.errors) {
+      mean += e.error / static_cast<double>(s.errors.size());
+      max = std::max(max, e.error);
+    }
+    char line[160];
+    std::snprintf(line, sizeof line, "%-28s sites %d/%d false %d mean %.3f max %.3f\n", sc.c_str(), s.found, s.truth,
+                  s.false_sites, mean, max);
+    table << line;
+    all.insert(all.end(), s.errors.begin(), s.errors.end());
+  }
+  ASSERT_FALSE(all.empty());
+  double mean = 0.0;
+  for (const auto& e : all) {
+    mean += e.error / static_cast<double>(all.size());
+    EXPECT_LE(e.error, 0.5) << e.scenario << " " << e.site << " " << e.point;
+  }
+  std::printf("%sall: %zu points, mean %.3f m\n", table.str().c_str(), all.size(), mean);
+  EXPECT_LE(mean, 0.15);
+}
+
+TEST(GraphSuite, NoRoadworkOnTrapScenarios) {
+  for (const char* sc : {"trap_red_white_posts", "trap_orange_bins", "trap_walls_parked_cars"}) {
+    const Drive d = drive(kPaper, sc);
+    EXPECT_TRUE(d.finished.empty()) << sc << ": " << d.finished.size() << " roadworks";
+  }
+}
+
+TEST(GraphSuite, ARepeatedRunGivesTheSameOutput) {
+  const Drive a = drive(kPaper, "excavation_barriers");
+  const Drive b = drive(kPaper, "excavation_barriers");
+  ASSERT_FALSE(a.finished.empty());
+  ASSERT_EQ(a.finished.size(), b.finished.size());
+  for (size_t i = 0; i < a.finished.size(); ++i) {
+    const Roadwork &x = a.finished[i], &y = b.finished[i];
+    EXPECT_EQ(x.id, y.id);
+    EXPECT_EQ(x.class_counts, y.class_counts);
+    EXPECT_EQ(x.first_seen, y.first_seen);
+    EXPECT_EQ(x.last_seen, y.last_seen);
+    ASSERT_EQ(x.outline_world.size(), y.outline_world.size());
+    for (size_t k = 0; k < x.outline_world.size(); ++k) EXPECT_EQ(x.outline_world[k], y.outline_world[k]);  // bit for bit
+    EXPECT_EQ(x.length_m, y.length_m);
+    EXPECT_EQ(x.depth_m, y.depth_m);
+  }
+}
+
+// The paper's named limitation: in a bend, panels on opposite sides of the road line up along
+// the vehicle's heading and are merged into one site. The curve-aware rule keeps the two.
+TEST(GraphSuite, InTheBendThePaperRuleMergesAcrossTheRoadTheCurveAwareRuleDoesNot) {
+  const Drive paper = drive(kPaper, "bend_both_sides");
+  int mixed = 0;
+  for (const Roadwork& r : paper.finished) mixed += mixes_road_sides(r);
+  EXPECT_GE(mixed, 1) << "the paper's rule kept the two sides apart";
+
+  const Drive curve = drive(kCurveAware, "bend_both_sides");
+  for (const Roadwork& r : curve.finished) EXPECT_FALSE(mixes_road_sides(r)) << "site " << r.id;
+  const Score s = score("bend_both_sides", curve);
+  EXPECT_EQ(s.truth, 2);
+  EXPECT_EQ(s.found, 2);
+  EXPECT_EQ(s.false_sites, 0);
+}
+
+// DESIGN §4.4: against contour boxes at the assumed 1.60 m, the paper's full IoU can never
+// match a 0.75 m cone; width-only IoU does, and the cone site is found.
+TEST(GraphSuite, ConeSitesNeedWidthOnlyIou) {
+  const Drive full = drive(kPaper, "cone_temporary", {{"iou_kind", "full"}});
+  EXPECT_TRUE(full.finished.empty());
+  const Drive width = drive(kPaper, "cone_temporary", {{"iou_kind", "width"}});
+  const Score s = score("cone_temporary", width);
+  EXPECT_EQ(s.found, 1);
+  EXPECT_EQ(s.false_sites, 0);
+}
