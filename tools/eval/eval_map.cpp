@@ -39,9 +39,9 @@ struct Extent {
 // World (UTM) -> panel pixels, north up, square metres.
 class View {
  public:
-  View(const Extent& e, double margin_fraction, double min_margin_m) {
+  View(const Extent& e, double margin_fraction, double min_margin_m, double min_side_m) {
     const double w = std::max(e.x1 - e.x0, 1.0), h = std::max(e.y1 - e.y0, 1.0);
-    const double side = std::max(w, h) * (1 + 2 * margin_fraction) + 2 * min_margin_m;
+    const double side = std::max(min_side_m, std::max(w, h) * (1 + 2 * margin_fraction) + 2 * min_margin_m);
     cx_ = 0.5 * (e.x0 + e.x1);
     cy_ = 0.5 * (e.y0 + e.y1);
     m_per_px_ = side / kPanel;
@@ -214,7 +214,8 @@ bool write_map(const std::string& png_path, const TruthFile& truth, const Detect
     if (p.extent.empty()) {
       text(img, "nothing to draw", cv::Point(kPanel / 2 - 60, kPanel / 2));
     } else {
-      const View v = p.overview ? View(p.extent, 0.05, 10.0) : View(p.extent, 0.15, 5.0);
+      // Site panels show at least 30 m, so a small detection keeps the road around it.
+      const View v = p.overview ? View(p.extent, 0.05, 10.0, 50.0) : View(p.extent, 0.15, 5.0, 30.0);
       draw_road(img, truth, v);
       for (const auto& s : truth.sites) poly(img, s.outline, v, true, kTruth, 2);
       for (const auto& d : detected.sites) {
