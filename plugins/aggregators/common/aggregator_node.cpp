@@ -36,7 +36,7 @@ void aggregator_contract(Contract& c) {
   c.option_int("compact_window", 32).range(1, 10000).describe("recent frames a compact object is averaged over");
   c.option_int("min_point_support", 3).range(1, 1000).describe(
       "frames an averaged point must be seen in to count (rejects spurious returns) ...");
-  c.option_double("min_point_share", 0.1).range(0.0, 1.0).describe(
+  c.option_double("min_point_share", 0.03).range(0.0, 1.0).describe(
       "... and at least this share of the frames of the object's best-seen point");
   c.option_int("max_points_per_object", 256).range(2, 100000).describe(
       "averaged points kept per object (memory bound for long rows; neighbours merge beyond it)");

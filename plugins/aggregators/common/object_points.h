@@ -27,7 +27,7 @@ struct PointParams {
   double merge_radius = 0.35;      // m
   int max_weight = 64;             // running-mean window of an averaged point (observations)
   int min_support = 3;             // frames an averaged point must be seen in ...
-  double min_support_share = 0.1;  // ... and this share of the object's best-seen point's frames
+  double min_support_share = 0.03; // ... and this share of the object's best-seen point's frames
   int max_points = 256;            // averaged points per object (memory bound for long rows)
   double compact_extent = 1.0;     // m: objects no larger are averaged frame by frame ...
   int window = 32;                 // ... over this many recent frames
