@@ -31,14 +31,21 @@ double to_surface(const WorldObject& o, const Vec2& p) {
   return best;
 }
 
-// The reported object with the most clean contour points on `o` (index into the scan's
-// objects), or -1. Sparse grazing echoes of a face may form small objects of their own.
+// The reported object covering most of `o`: the largest extent of its clean contour points on
+// `o` (index into the scan's objects), or -1. Sparse grazing echoes of a face may form small
+// objects of their own.
 int object_of(const LuxEcu& ecu, const LidarObjects& scan, const Pose2& pose, const WorldObject& o) {
-  int best = -1, best_n = 0;
+  int best = -1;
+  double best_extent = -1.0;
   for (size_t i = 0; i < scan.objects.size(); ++i) {
-    int n = 0;
-    for (const auto& p : ecu.clean_contours()[i]) n += to_surface(o, pose.to_world(p)) < 1e-6;
-    if (n > best_n) { best_n = n; best = static_cast<int>(i); }
+    std::vector<Vec2> on;
+    for (const auto& p : ecu.clean_contours()[i])
+      if (to_surface(o, pose.to_world(p)) < 1e-6) on.push_back(p);
+    if (on.empty()) continue;
+    double extent = 0.0;
+    for (const auto& a : on)
+      for (const auto& b : on) extent = std::max(extent, (a - b).norm());
+    if (extent > best_extent) { best_extent = extent; best = static_cast<int>(i); }
   }
   return best;
 }
@@ -183,13 +190,14 @@ TEST(LuxEcu, IdsStayWhileTrackedAndChangeAfterALoss) {
     const int i = object_of(ecu, scan, pose, *panel);
     seen.emplace_back(107.75 - pose.x, i >= 0 ? scan.objects[static_cast<size_t>(i)].id : 0);
   }
-  // Tracked with one id on the approach, hidden, then back with a new id.
+  // Tracked with one id on the approach, hidden, then back with a new id (once whole again: it
+  // reappears in fragments that merge).
   std::set<std::uint32_t> before, after;
   int hidden = 0;
   for (const auto& [dist, id] : seen) {
     if (dist > 74 && dist < 100) { EXPECT_NE(id, 0u) << dist; before.insert(id); }
     if (dist > 34 && dist < 57) { EXPECT_EQ(id, 0u) << dist; ++hidden; }
-    if (dist > 5 && dist < 27) { EXPECT_NE(id, 0u) << dist; after.insert(id); }
+    if (dist > 5 && dist < 22) { EXPECT_NE(id, 0u) << dist; after.insert(id); }
   }
   EXPECT_EQ(before.size(), 1u);
   EXPECT_EQ(after.size(), 1u);

@@ -71,15 +71,19 @@ struct UnionFind {
 // Smallest-area enclosing rectangle of a point set (rotating the hull's edges).
 void min_area_box(const std::vector<Vec2>& pts, Vec2* center, Vec2* size, double* yaw) {
   Polyline hull = geometry::convex_hull(Polyline(pts.begin(), pts.end()));
-  if (hull.size() < 3) {
-    Vec2 lo = pts.front(), hi = pts.front();
-    for (const auto& p : pts) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
-    const Vec2 d = hull.size() == 2 ? Vec2(hull[1] - hull[0]) : Vec2(1, 0);
-    const double len = d.norm();
-    *center = 0.5 * (lo + hi);
-    *size = Vec2(len, 0.0);
-    *yaw = len > 1e-9 ? std::atan2(d.y(), d.x()) : 0.0;
-    if (hull.size() == 2) *center = 0.5 * (hull[0] + hull[1]);
+  if (hull.size() == 1) {
+    *center = hull[0];
+    *size = Vec2(0.0, 0.0);
+    *yaw = 0.0;
+    return;
+  }
+  if (hull.size() == 2) {
+    const Vec2 d = hull[1] - hull[0];
+    *center = 0.5 * (hull[0] + hull[1]);
+    *size = Vec2(d.norm(), 0.0);
+    *yaw = std::atan2(d.y(), d.x());
+    while (*yaw > M_PI / 2) *yaw -= M_PI;
+    while (*yaw <= -M_PI / 2) *yaw += M_PI;
     return;
   }
   double best = std::numeric_limits<double>::infinity();
@@ -109,6 +113,16 @@ double min_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   for (const auto& p : a)
     for (const auto& q : b) best = std::min(best, (p - q).squaredNorm());
   return std::sqrt(best);
+}
+
+// Points of `a` within `gate` of some point of `b`.
+int shared_points(const std::vector<Vec2>& a, const std::vector<Vec2>& b, double gate) {
+  int n = 0;
+  const double g2 = gate * gate;
+  for (const auto& p : a)
+    for (const auto& q : b)
+      if ((p - q).squaredNorm() <= g2) { ++n; break; }
+  return n;
 }
 
 std::vector<Vec2> subsample(const std::vector<Vec2>& pts, size_t max_n) {
@@ -301,19 +315,33 @@ void LuxEcu::cluster(std::vector<Cluster>* out) const {
         }
       }
   }
+  // One object per linked set. Its outline keeps, per scanner column, only the nearest echo:
+  // upper layers that pass over a low part (a car's bonnet) and hit a higher part behind it (the
+  // windscreen) would otherwise zig-zag the contour.
   std::vector<int> index_of(uniq.size(), -1);
   std::vector<int> root_cluster(uniq.size(), -1);
+  std::vector<std::unordered_map<std::int64_t, size_t>> nearest;  // per cluster: column -> point
   for (size_t k = 0; k < uniq.size(); ++k) {
     const int r = uf.find(static_cast<int>(k));
     if (root_cluster[static_cast<size_t>(r)] < 0) {
       root_cluster[static_cast<size_t>(r)] = static_cast<int>(out->size());
       out->emplace_back();
+      nearest.emplace_back();
     }
     index_of[k] = root_cluster[static_cast<size_t>(r)];
     Cluster& c = (*out)[static_cast<size_t>(index_of[k])];
     const LidarEcho& e = echoes_[static_cast<size_t>(uniq[k])];
-    c.points.push_back(e.vehicle);
-    c.ranges.push_back(e.range);
+    const std::int64_t column = static_cast<std::int64_t>(e.sensor) * 100000 + e.column;
+    auto& near = nearest[static_cast<size_t>(index_of[k])];
+    auto it = near.find(column);
+    if (it == near.end()) {
+      near.emplace(column, c.points.size());
+      c.points.push_back(e.vehicle);
+      c.ranges.push_back(e.range);
+    } else if (e.range < c.ranges[it->second]) {
+      c.points[it->second] = e.vehicle;
+      c.ranges[it->second] = e.range;
+    }
   }
   // Echo counts and heights include every layer.
   std::vector<int> uniq_slot(n, -1);
@@ -328,7 +356,8 @@ void LuxEcu::cluster(std::vector<Cluster>* out) const {
 void LuxEcu::track(const Pose2& pose, std::vector<Cluster>& clusters, std::vector<TrackState>* state) {
   // Associate in the local frame: the ECU knows the ego motion, the world is static.
   struct Pair {
-    double cost;
+    int shared;   // cluster points within the gate of the track's points
+    double cost;  // closest distance
     size_t cluster, track;
   };
   std::vector<std::vector<Vec2>> world_pts(clusters.size());
@@ -349,9 +378,11 @@ void LuxEcu::track(const Pose2& pose, std::vector<Cluster>& clusters, std::vecto
       const Track& tr = tracks_[t];
       if ((tr.center_world - centers[c]).norm() > tr.radius + radii[c] + p_.track_gate_m) continue;
       const double d = min_distance(world_pts[c], tr.points_world);
-      if (d <= p_.track_gate_m) pairs.push_back(Pair{d, c, t});
+      if (d <= p_.track_gate_m) pairs.push_back(Pair{shared_points(world_pts[c], tr.points_world, p_.track_gate_m), d, c, t});
     }
+  // When an object splits or two merge, the id goes with the larger shared part.
   std::sort(pairs.begin(), pairs.end(), [&](const Pair& a, const Pair& b) {
+    if (a.shared != b.shared) return a.shared > b.shared;
     if (a.cost != b.cost) return a.cost < b.cost;
     if (tracks_[a.track].id != tracks_[b.track].id) return tracks_[a.track].id < tracks_[b.track].id;
     return a.cluster < b.cluster;

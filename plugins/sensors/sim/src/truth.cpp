@@ -41,6 +41,7 @@ namespace {
 struct Viewpoint {
   Vec2 position;
   double yaw = 0.0;      // sensor direction, world
+  double heading = 0.0;  // the car's
   Vec2 camera{0, 0};     // camera position at the same instant
   double camera_yaw = 0.0;
 };
@@ -70,15 +71,16 @@ GroundTruth compute_ground_truth(const World& world, const TruthOptions& opt) {
   for (const auto& s : rig.lidar.sensors)
     if (std::abs(s.yaw_deg) <= opt.max_sensor_yaw_deg) sensors.push_back(&s);
   const double half_fov = 0.5 * rig.lidar.fov_deg * kDegToRad;
+  const double max_bearing = opt.max_bearing_deg * kDegToRad;
   const double drive = world.route.loop ? std::min(world.route.distance, world.route.lane_path.length()) : world.route.distance;
   const auto& cam = rig.camera;
-  const double camera_half_fov = std::atan(0.5 * cam.width / cam.fx) + opt.camera_margin_deg * kDegToRad;
+  const double camera_half_fov = std::atan(0.5 * cam.width / cam.fx) + std::max(0.0, opt.camera_margin_deg) * kDegToRad;
   std::vector<Viewpoint> views;
   for (double q = 0.0; q <= drive + 1e-9; q += opt.path_step_m) {
     const Pose2 p = world.route.pose(q);
     const Vec2 c = p.to_world(cam.position.head<2>());
     for (const auto* s : sensors)
-      views.push_back(Viewpoint{p.to_world(s->position.head<2>()), p.yaw + s->yaw_deg * kDegToRad, c,
+      views.push_back(Viewpoint{p.to_world(s->position.head<2>()), p.yaw + s->yaw_deg * kDegToRad, p.yaw, c,
                                 p.yaw + cam.yaw_deg * kDegToRad});
   }
   std::vector<Polyline> occluders;
@@ -119,10 +121,11 @@ GroundTruth compute_ground_truth(const World& world, const TruthOptions& opt) {
           if (dist > opt.view_range_m || dist < 1e-6) continue;
           const double bearing = std::atan2(to.y(), to.x());
           if (std::abs(wrap_angle(bearing - v->yaw)) > half_fov) continue;
-          // Only while the vertex is in front of the car, in the camera's view: the pipeline
-          // only adds objects its detector saw.
-          const Vec2 tc = vertex - v->camera;
-          if (std::abs(wrap_angle(std::atan2(tc.y(), tc.x()) - v->camera_yaw)) > camera_half_fov) continue;
+          if (std::abs(wrap_angle(bearing - v->heading)) > max_bearing) continue;
+          if (opt.camera_margin_deg >= 0) {
+            const Vec2 tc = vertex - v->camera;
+            if (std::abs(wrap_angle(std::atan2(tc.y(), tc.x()) - v->camera_yaw)) > camera_half_fov) continue;
+          }
           // The sight line stops 1 mm short of the vertex so its own footprint only blocks it
           // when the vertex lies on the far side.
           const Vec2 end = vertex - to / dist * 1e-3;

@@ -491,13 +491,15 @@ class Builder {
     const double a = s.from, b = s.from + s.length;
     const double taper = std::min(s.taper, s.length * 0.5), end_taper = std::min(s.end_taper, s.length * 0.5);
     const double la = a + taper, lb = b - end_taper;
-    // Taper: lateral step between consecutive elements at most 1 m (RSA).
+    // Taper: lateral step between consecutive elements at most 1 m and longitudinal step at most
+    // the line's spacing (RSA).
     auto taper_row = [&](double s0, double d0, double s1, double d1, bool skip_first) {
       if (kind == ObjectKind::kBarrier) {
         row_between(road, kind, Vec2(s0, d0), Vec2(s1, d1), std::nullopt, shape, 0.0, s.line, site);
         return;
       }
-      const int n = std::max(1, static_cast<int>(std::ceil(std::abs(d1 - d0) / 1.0 - 1e-9)));
+      const int n = std::max({1, static_cast<int>(std::ceil(std::abs(d1 - d0) / 1.0 - 1e-9)),
+                              static_cast<int>(std::ceil(std::abs(s1 - s0) / spacing - 1e-9))});
       for (int i = skip_first ? 1 : 0; i <= n; ++i) {
         const double t = static_cast<double>(i) / n;
         add(kind, road_pose(road, s0 + t * (s1 - s0), d0 + t * (d1 - d0)), shape, s.line, site);

@@ -2,8 +2,7 @@
 // footprints) and its reference points (start, end, far corner) computed with the same SDK
 // functions the pipeline's aggregator uses (geometry::driving_frame + reference_points), but on
 // the footprint vertices a forward-looking LUX sensor on the car can actually see from the
-// driven path while the vertex is in the camera's field of view (the pipeline only adds objects
-// its detector saw). Vertices hidden behind the site's own objects do not count.
+// driven path. Vertices hidden behind the site's own objects do not count.
 #pragma once
 
 #include <cstdint>
@@ -20,7 +19,10 @@ struct TruthOptions {
   double view_range_m = 50.0;  // the pipeline tracks objects within 50 m
   double path_step_m = 1.0;    // viewpoints along the route
   double max_sensor_yaw_deg = 60.0;  // sensors looking forward (front corners and centre)
-  double camera_margin_deg = 5.0;    // beyond the camera's half field of view
+  double max_bearing_deg = 90.0;     // ahead of or abreast the car: nothing seen looking back
+  // Negative: any bearing within the scanners' fields of view. Otherwise also require the vertex
+  // within the camera's half field of view plus this margin.
+  double camera_margin_deg = -1.0;
 };
 
 struct SiteTruth {
