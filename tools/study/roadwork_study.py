@@ -31,10 +31,16 @@ import subprocess
 import sys
 import time
 
-DEFAULT_DETECTORS = ["oracle=graphs/sim_oracle.yaml", "model=graphs/sim_demo.yaml"]
-# Graph parameters set for a detector unless --no-fast: the oracle works from the simulator's
-# truth boxes, so its runs skip camera rendering; no run needs the video.
-FAST_SETS = {"oracle": ["render=false", "video="], "model": ["video="]}
+# The paper's pipeline with the oracle detector and with the embedded model, and the oracle with
+# the curve-aware grouping rule (the paper's named limitation in bends).
+DEFAULT_DETECTORS = ["oracle=graphs/sim_oracle.yaml", "oracle_curve_aware=graphs/sim_oracle_curve_aware.yaml",
+                     "model=graphs/sim_demo.yaml"]
+
+
+def fast_sets(detector):
+    """Graph parameters added unless --no-fast: the oracle works from the simulator's truth boxes,
+    so its runs skip camera rendering; no run needs the video."""
+    return ["render=false", "video="] if detector.startswith("oracle") else ["video="]
 
 
 def parse_args(argv):
@@ -43,7 +49,7 @@ def parse_args(argv):
     p.add_argument("--out", default="out/study", help="output folder (default out/study)")
     p.add_argument("--bin", default=None, help="folder holding roadwork and roadwork-eval (default: this script's)")
     p.add_argument("--detectors", nargs="+", default=DEFAULT_DETECTORS,
-                   help="NAME=GRAPH pairs, or just names out of: oracle, model (default both)")
+                   help="NAME=GRAPH pairs, or names out of: oracle, oracle_curve_aware, model (default all three)")
     p.add_argument("--scenarios", nargs="+", default=None,
                    help="scenario files (default: the suite, scenarios/*.yaml without those tagged long)")
     p.add_argument("--speeds", default="30,50,80,100", help="km/h, comma separated (default 30,50,80,100)")
@@ -144,7 +150,7 @@ def execute(run, args, bindir):
            "--set", "%s=%s" % (args.scenario_param, os.path.abspath(run.scenario)),
            "--set", "%s=%g" % (args.speed_param, run.speed),
            "--set", "%s=%g" % (args.noise_param, run.noise)]
-    for s in ([] if args.no_fast else FAST_SETS.get(run.detector, [])) + args.set:
+    for s in ([] if args.no_fast else fast_sets(run.detector)) + args.set:
         cmd += ["--set", s]
     t0 = time.time()
     r = subprocess.run(cmd, capture_output=True, text=True)
