@@ -22,6 +22,7 @@ import numpy as np
 import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.data import Augmenter, Dataset  # noqa: E402
 from rwdet.decode import decode_maps  # noqa: E402
 from rwdet.export import export_all, save_checkpoint  # noqa: E402
@@ -221,6 +222,11 @@ def main():
                     help="arguments for render-dataset (training set), besides --scenarios")
     ap.add_argument("--trap-render-args", default="--speeds 30,50,80 --every 4 --seed 11 --size full",
                     help="arguments for render-dataset for the drives without roadwork (all background frames)")
+    ap.add_argument("--calib-render-args", default="--speeds 50 --every 9 --seed 31 --size full --background-fraction 0.6",
+                    help="render-dataset arguments of the score-calibration set (training scenarios, another seed)")
+    ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --seed 31 --size full",
+                    help="render-dataset arguments of the calibration frames of drives without roadwork")
+    ap.add_argument("--no-calibration", action="store_true", help="skip the score calibration (rwdet/calibrate.py)")
     ap.add_argument("--val-render-args", default="--speeds 50 --every 7 --seed 23 --size full --background-fraction 0.6",
                     help="arguments for render-dataset (validation set: the held-out scenarios)")
     ap.add_argument("--out", default="models", help="where the exported model goes")
@@ -327,11 +333,26 @@ def main():
             break
 
     recalibrate_bn(ema.model, train, rng)
+    calibration = None
+    if a.sim and not a.no_calibration:
+        holdout = set(filter(None, a.holdout.split(",")))
+        scen = suite(a.scenario_dir, holdout, False)
+        calib_dirs = [os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps")]
+        render(a.sim, calib_dirs[0], ["--scenarios"] + [f for f in scen if has_sites(f)] + a.calib_render_args.split())
+        traps = [f for f in scen if not has_sites(f)]
+        if traps:
+            render(a.sim, calib_dirs[1], ["--scenarios"] + traps + a.calib_trap_render_args.split())
+        else:
+            calib_dirs = calib_dirs[:1]
+        _, calibration = calibrate(ema.model, calib_dirs, log)
     written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES)
+    if val is not None:
+        history.append({"final_val": quick_eval(ema.model, val, nc)})
+        log("final val: " + ", ".join(f"{k} P {v['precision']:.3f} R {v['recall']:.3f}" for k, v in history[-1]["final_val"].items()))
     summary = {"seed": a.seed, "epochs": a.epochs, "steps": step, "batch": a.batch, "lr": a.lr,
                "parameters": count_parameters(model), "train_dirs": train_dirs, "val_dirs": val_dirs,
                "train_images": len(train), "minutes": (time.time() - t0) / 60, "stopped_early": stopped_early,
-               "history": history, "files": written}
+               "history": history, "calibration": calibration, "files": written}
     with open(os.path.join(a.work, "training_summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     save_checkpoint(os.path.join(a.work, "final.pt"), ema.model, CLASS_NAMES)

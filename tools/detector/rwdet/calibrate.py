@@ -1,0 +1,152 @@
+"""Score calibration (Platt scaling) of a trained detector.
+
+Task-aligned training makes a class score track the box IoU it expects, so a far panel a few
+pixels wide tops out near 0.6 even when it is certainly a panel, and the paper's thresholds
+(0.75 / 0.70) would drop it. Calibration maps each class logit z to a*z + b, fitted so that the
+score is the probability that the box is a true positive (same class, IoU >= 0.5) on renders of
+the training scenarios at another seed. a and b are folded into the last 1x1 convolution of each
+class branch, so every export form carries them and nothing changes at inference.
+"""
+import json
+import os
+
+import numpy as np
+import torch
+
+from .data import Dataset
+from .decode import decode_maps
+
+
+def _iou(a, b):
+    x1 = np.maximum(a[:, None, 0], b[None, :, 0]); y1 = np.maximum(a[:, None, 1], b[None, :, 1])
+    x2 = np.minimum(a[:, None, 2], b[None, :, 2]); y2 = np.minimum(a[:, None, 3], b[None, :, 3])
+    inter = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
+    aa = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1]); ab = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
+    return inter / (aa[:, None] + ab[None, :] - inter + 1e-9)
+
+
+def ignore_boxes(root, ds):
+    """Per image: roadwork objects of the full truth that carry no label (far, hidden, tiny)."""
+    index = os.path.join(root, "frames.jsonl")
+    out = {}
+    if not os.path.exists(index):
+        return out
+    with open(index) as f:
+        for line in f:
+            r = json.loads(line)
+            out[r["name"]] = r
+    return out
+
+
+def _nms(boxes, scores, iou):
+    order = np.argsort(-scores)
+    keep = []
+    while len(order):
+        i = order[0]
+        keep.append(i)
+        if len(order) == 1:
+            break
+        order = order[1:][_iou(boxes[i:i + 1], boxes[order[1:]])[0] <= iou]
+    return keep
+
+
+@torch.no_grad()
+def collect(model, roots, min_score=0.05, iou=0.5, input_wh=(640, 352)):
+    """(logit, is_true_positive) of every box the model reports above min_score after NMS."""
+    model.eval()
+    logits, hits = [], []
+    for root in roots:
+        ds = Dataset([root], *input_wh, log=lambda *_: None)
+        index = ignore_boxes(root, ds)
+        for img, lab, path in zip(ds.images, ds.labels, ds.names):
+            x = torch.from_numpy(np.ascontiguousarray(img[:, :, ::-1].transpose(2, 0, 1)))[None].float() / 255
+            o = decode_maps(model(x), model.nc)[0].T.numpy()  # [A, 4 + nc]
+            cls = o[:, 4:].argmax(1)
+            score = o[np.arange(len(o)), 4 + cls]
+            m = score >= min_score
+            o, cls, score = o[m], cls[m], score[m]
+            boxes = np.stack((o[:, 0] - o[:, 2] / 2, o[:, 1] - o[:, 3] / 2, o[:, 0] + o[:, 2] / 2, o[:, 1] + o[:, 3] / 2), 1)
+            keep = []
+            for c in np.unique(cls):
+                idx = np.nonzero(cls == c)[0]
+                keep += list(idx[_nms(boxes[idx], score[idx], 0.5)])
+            keep = np.array(sorted(keep, key=lambda k: -score[k]), int)
+            boxes, cls, score = boxes[keep], cls[keep], score[keep]
+            ign = _ignore_for(index, path, img.shape, lab)
+            used = np.zeros(len(lab), bool)
+            gi = _iou(boxes, lab[:, 1:5]) if len(lab) and len(boxes) else np.zeros((len(boxes), 0))
+            ii = _iou(boxes, ign) if len(ign) and len(boxes) else np.zeros((len(boxes), 0))
+            for k in range(len(boxes)):
+                best, bj = iou, -1
+                for j in range(len(lab)):
+                    if not used[j] and int(lab[j, 0]) == cls[k] and gi[k, j] >= best:
+                        best, bj = gi[k, j], j
+                if bj >= 0:
+                    used[bj] = True
+                    hit = 1.0
+                elif ii.shape[1] and ii[k].max() >= iou:
+                    continue  # a real object beyond the labelled range: neither
+                else:
+                    hit = 0.0
+                s = float(np.clip(score[k], 1e-6, 1 - 1e-6))
+                logits.append(np.log(s / (1 - s)))
+                hits.append(hit)
+    return np.array(logits, np.float64), np.array(hits, np.float64)
+
+
+def _ignore_for(index, path, shape, lab):
+    name = os.path.splitext(os.path.basename(path))[0]
+    r = index.get(name)
+    if not r:
+        return np.zeros((0, 4), np.float32)
+    # truth boxes are in source pixels of truth_image_*; map like the letterbox of Dataset
+    from .data import letterbox_params
+    tw, th = r.get("truth_image_width", r["image_width"]), r.get("truth_image_height", r["image_height"])
+    _, new_w, new_h, px, py = letterbox_params(tw, th, shape[1], shape[0])
+    sx, sy = new_w / tw, new_h / th
+    out = []
+    for t in r.get("truth", []):
+        if t.get("class_id", -1) < 0:
+            continue
+        b = t["box"]
+        box = np.array([b[0] * sx + px, b[1] * sy + py, b[2] * sx + px, b[3] * sy + py], np.float32)
+        if len(lab) and _iou(box[None], lab[:, 1:5]).max() > 0.9:
+            continue
+        out.append(box)
+    return np.array(out, np.float32).reshape(-1, 4)
+
+
+def fit(logits, hits):
+    """Logistic regression hit ~ sigmoid(a * logit + b)."""
+    z = torch.tensor(logits)
+    y = torch.tensor(hits)
+    p = torch.tensor([1.0, 0.0], dtype=torch.float64, requires_grad=True)
+    opt = torch.optim.LBFGS([p], lr=0.5, max_iter=200)
+
+    def closure():
+        opt.zero_grad()
+        loss = torch.nn.functional.binary_cross_entropy_with_logits(p[0] * z + p[1], y)
+        loss.backward()
+        return loss
+
+    opt.step(closure)
+    return float(p[0]), float(p[1])
+
+
+@torch.no_grad()
+def apply(model, a, b):
+    for head in model.heads:
+        conv = head.cls[-1]
+        conv.weight.mul_(a)
+        conv.bias.mul_(a).add_(b)
+    return model
+
+
+def calibrate(model, roots, log=print):
+    logits, hits = collect(model, roots)
+    if len(hits) < 20 or hits.min() == hits.max():
+        log(f"calibration skipped: {len(hits)} boxes, {int(hits.sum())} true")
+        return model, None
+    a, b = fit(logits, hits)
+    log(f"score calibration: logit -> {a:.3f} * logit + {b:.3f} from {len(hits)} boxes ({int(hits.sum())} true positives)")
+    return apply(model, a, b), {"a": a, "b": b, "boxes": int(len(hits)), "true_positives": int(hits.sum())}
