@@ -199,8 +199,8 @@ TEST(EvalMetrics, ReadsWhatTheGeoJsonWriterWrites) {
   EXPECT_EQ(det.sites[0].object_count, 4);
   const auto ev = roadwork::eval::evaluate(truth, det);
   ASSERT_EQ(ev.matched.size(), 1u);
-  EXPECT_NEAR(ev.matched[0].iou, 1.0, 1e-6);
+  EXPECT_NEAR(ev.matched[0].iou, 1.0, 1e-4);  // 0.1 mm rounding on a 30 x 3 m outline
   EXPECT_NEAR(ev.matched[0].errors[0], 0.3, 0.3e-3);
   EXPECT_NEAR(ev.matched[0].errors[1], 0.4, 0.4e-3);
-  EXPECT_NEAR(ev.matched[0].errors[2], 0.0, 1e-6);
+  EXPECT_NEAR(ev.matched[0].errors[2], 0.0, 2e-4);  // the file keeps 0.1 mm
 }

@@ -32,18 +32,23 @@ Polyline buffer_segment(const Vec2& a, const Vec2& b, double r) {
   return {a - r * u - r * n, b + r * u - r * n, b + r * u + r * n, a - r * u + r * n};
 }
 
+// Written precision: 1e-9 degrees and 0.1 mm, far below the sensors' centimetres, instead of
+// 17 significant digits that only add noise to the file.
+double degrees(double v) { return std::round(v * 1e9) / 1e9; }
+double metres(double v) { return std::round(v * 1e4) / 1e4; }
+
 Json point_json(const Vec2& local, const std::optional<geo::LocalFrame>& frame) {
   Json p;
   if (frame) {
     const auto ll = frame->to_lonlat(local);
     const auto utm = frame->to_utm(local);
-    p["lon"] = ll.lon;
-    p["lat"] = ll.lat;
-    p["easting"] = utm.easting;
-    p["northing"] = utm.northing;
+    p["lon"] = degrees(ll.lon);
+    p["lat"] = degrees(ll.lat);
+    p["easting"] = metres(utm.easting);
+    p["northing"] = metres(utm.northing);
   }
-  p["x"] = local.x();
-  p["y"] = local.y();
+  p["x"] = metres(local.x());
+  p["y"] = metres(local.y());
   return p;
 }
 
@@ -122,12 +127,12 @@ Status roadwork_features(const Roadwork& rw, const GeoJsonOptions& options, std:
         if (frame) {
           const auto ll = frame->to_lonlat(p);
           const auto utm = frame->to_utm(p);
-          ring.push_back({ll.lon, ll.lat});
-          ring_utm.push_back({utm.easting, utm.northing});
+          ring.push_back({degrees(ll.lon), degrees(ll.lat)});
+          ring_utm.push_back({metres(utm.easting), metres(utm.northing)});
         } else {
-          ring.push_back({p.x(), p.y()});
+          ring.push_back({metres(p.x()), metres(p.y())});
         }
-        ring_local.push_back({p.x(), p.y()});
+        ring_local.push_back({metres(p.x()), metres(p.y())});
       }
       geometry = {{"type", "Polygon"}, {"coordinates", Json::array({ring})}};
     }
