@@ -94,7 +94,7 @@ void LuxEcuNode::contract(Contract& c) {
   c.option_double("noise_m", -1.0).range(-1.0, 2.0).describe("contour point noise SD per axis (m); -1 = the scenario's (0.10)");
   c.option_int("min_points", -1).range(-1, 1000).describe("echoes an object needs to be reported; -1 = the scenario's (2)");
   c.option_double("small_object_range_m", -1.0).range(-1.0, 500.0)
-      .describe("small low objects (cones) are dropped beyond this range; -1 = the scenario's (15 m)");
+      .describe("small low objects (cones) are dropped beyond this range; -1 = the scenario's (20 m)");
   c.queue(16, DropPolicy::kDropOldest);
 }
 

@@ -56,7 +56,7 @@ struct EcuParams {
   int min_points = 2;                 // objects with fewer echoes are not reported
   double small_object_size_m = 0.5;   // "small": longest side below this ...
   double small_object_height_m = 0.8; // ... and no echo above this height
-  double small_object_range_m = 15.0; // small objects are dropped beyond this range
+  double small_object_range_m = 20.0; // small objects are dropped beyond this range
   int coast_scans = 3;                // a track survives this many scans without echoes
   double track_gate_m = 1.0;          // association distance between scans
   int max_contour_points = 32;
