@@ -16,6 +16,7 @@ parameters:
   model: ../models/roadwork_yolo.onnx
   video: annotated.avi
   iou_kind: width   # see sim_oracle.yaml; full = the paper's matcher exactly
+  box_margin: 0.0
 nodes:
   - name: rig
     subgraph: subgraphs/sim_rig.yaml
@@ -32,7 +33,7 @@ nodes:
 
   - name: fusion
     subgraph: subgraphs/fusion.yaml
-    options: {iou_kind: $(iou_kind)}
+    options: {iou_kind: $(iou_kind), box_margin: $(box_margin)}
     inputs: {OBJECTS: lidar/objects, DETECTIONS: detections, INFO: camera/info, ODOM: odom, ORIGIN: geo/origin}
     outputs: {CONTOURS: contours, MATCHES: matches, TRACKED: tracked, ACTIVE: roadworks/active,
               FINISHED: roadworks/finished}

@@ -14,6 +14,7 @@ parameters:
   # (IoU ~0.47 < 0.5, docs/pipeline.md); width-only IoU finds the cone sites and changes nothing
   # else on the suite. --set iou_kind=full gives the paper's matcher exactly.
   iou_kind: width
+  box_margin: 0.0
 nodes:
   - name: rig
     subgraph: subgraphs/sim_rig.yaml
@@ -37,7 +38,7 @@ nodes:
 
   - name: fusion
     subgraph: subgraphs/fusion.yaml
-    options: {iou_kind: $(iou_kind)}
+    options: {iou_kind: $(iou_kind), box_margin: $(box_margin)}
     inputs: {OBJECTS: lidar/objects, DETECTIONS: detections, INFO: camera/info, ODOM: odom, ORIGIN: geo/origin}
     outputs: {CONTOURS: contours, MATCHES: matches, TRACKED: tracked, ACTIVE: roadworks/active,
               FINISHED: roadworks/finished}

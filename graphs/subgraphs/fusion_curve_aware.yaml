@@ -5,6 +5,7 @@ description: Fusion chain with the paper's matcher and tracker, curve-aware grou
 parameters:
   iou_kind: full            # full: the paper's box IoU; width: horizontal extents only (iou_x)
   assumed_height: 1.60      # m, the paper's upper contour (1.3 m panel + 0.3 m light)
+  box_margin: 0.0           # m, contour boxes widened by this on both sides; 0: the paper's
 inputs:
   OBJECTS: lidar/objects      # LIDAR_OBJECTS: the ECU scans, vehicle frame
   DETECTIONS: detections      # DETECTIONS: CNN boxes, one packet per scan, stamped with the scan time
@@ -20,7 +21,7 @@ outputs:
 nodes:
   - name: projector
     type: projector.contour
-    options: {assumed_height: $(assumed_height)}
+    options: {assumed_height: $(assumed_height), box_margin: $(box_margin)}
     inputs: {OBJECTS: lidar/objects, ODOM: odom, INFO: camera/info}
     outputs: {CONTOURS: contours}
   - name: matcher

@@ -19,6 +19,7 @@ using roadwork::ContourBox;
 using roadwork::ContourBoxes;
 using roadwork::Detection;
 using roadwork::Detections;
+using roadwork::Vec2;
 
 namespace {
 
@@ -101,6 +102,25 @@ TEST(PaperMatcher, ExcludesOversizedContoursForPanelsAndConesButNotBarriers) {
   p.size_measure = m::SizeMeasure::kArea;
   c.boxes = {contour(1, {100, 0, 299, 300})};
   EXPECT_TRUE(m::match_paper(d, c, p).items.empty());
+}
+
+TEST(PaperMatcher, WidthIouNeedsTheGroundLineAtTheBoxBottom) {
+  m::MatchParams p;
+  p.iou_kind = m::IouKind::kWidth;
+  Detections d;
+  d.items = {det(roadwork::kBarrier, {100, 100, 200, 300})};  // 200 px high
+  ContourBoxes c;
+  // Same columns, ground line 60 px above the box's bottom: an object behind the barrier.
+  ContourBox behind = contour(1, {95, 80, 205, 240});
+  behind.bottom_px = {Vec2(95, 240), Vec2(205, 240)};
+  c.boxes = {behind};
+  EXPECT_TRUE(m::match_paper(d, c, p).items.empty());
+  // 40 px off: within 0.25 of the box height.
+  c.boxes[0].bottom_px = {Vec2(95, 260), Vec2(205, 260)};
+  EXPECT_EQ(m::match_paper(d, c, p).items.size(), 1u);
+  p.bottom_tolerance = 0.0;  // off
+  c.boxes[0].bottom_px = {Vec2(95, 240), Vec2(205, 240)};
+  EXPECT_EQ(m::match_paper(d, c, p).items.size(), 1u);
 }
 
 TEST(PaperMatcher, IgnoresObjectsBeyondMaxDistanceAndOutOfView) {

@@ -252,7 +252,18 @@ void RoadworkAggregator::remove_contained_sites() {
     for (size_t j = i + 1; j < order.size(); ++j) {
       Site* small = order[j];
       if (std::find(removed.begin(), removed.end(), small->id) != removed.end()) continue;
-      if (!geometry::polygon_contains(big->msg.hull_world, small->msg.outline_world)) continue;
+      // Inside the hull, or on its edge within the lateral gap (a single-point site at the
+      // enclosure's boundary, seen through a gap between its elements).
+      bool inside = true;
+      Polyline ring = big->msg.hull_world;
+      ring.push_back(ring.front());
+      for (const Vec2& p : small->msg.outline_world)
+        if (!geometry::point_in_polygon(p, big->msg.hull_world) &&
+            geometry::point_polyline_distance(p, ring) > params_.gaps.lateral) {
+          inside = false;
+          break;
+        }
+      if (!inside) continue;
       // The hull of a site along a bend spans the inside of the bend, the road and its other
       // side included: inside, the smaller site must also lie near the larger one's objects.
       bool near = true;
@@ -447,7 +458,7 @@ void RoadworkAggregator::update(Timestamp t, const TrackedObjects& tracked, cons
   for (auto& [id, site] : sites_)
     if (site.dirty) sort_members(site);
   merge_compatible_sites();
-  if (params_.remove_contained && membership_changed_) remove_contained_sites();
+  if (params_.remove_contained) remove_contained_sites();
 
   // Sites the vehicle has driven finish_distance past without detecting one of their objects.
   for (auto it = sites_.begin(); it != sites_.end();) {

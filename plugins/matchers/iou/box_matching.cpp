@@ -46,6 +46,9 @@ bool is_candidate(const Detection& det, const ContourBox& contour, const MatchPa
   const double v = box_iou(det.box, contour.box, p.iou_kind);
   if (iou) *iou = v;
   if (!(v > p.iou_threshold)) return false;
+  if (p.iou_kind == IouKind::kWidth && p.bottom_tolerance > 0 &&
+      ground_line_gap(contour, 0.5 * (det.box.x0 + det.box.x1), det.box.y1) > p.bottom_tolerance * det.box.height())
+    return false;
   return size_ok(det, contour, p);
 }
 

@@ -25,6 +25,11 @@ struct MatchParams {
   SizeMeasure size_measure = SizeMeasure::kWidth;
   double max_distance = 50.0;                // m from the vehicle origin
   CandidateChoice choice = CandidateChoice::kBottomLine;
+  // Width-only IoU ignores rows; the ground line is the one row the LiDAR does measure. With
+  // iou_kind width, the contour's ground line (at the box's centre column) must lie within this
+  // share of the CNN box's height of its bottom edge, or an object behind the detected one,
+  // overlapping it in columns, could match. 0: off.
+  double bottom_tolerance = 0.25;
   // The ECU fuses abutting barriers into one long contour while the CNN boxes each element: a
   // barrier box left unmatched joins the contour it lies on, and the union of those boxes is
   // compared with the contour box instead (see group_barrier_boxes below).

@@ -24,6 +24,9 @@ void common_contract(Contract& c, const char* default_iou_kind) {
       "panels and cones: contour box at most this times the CNN box (walls excluded); barriers exempt");
   c.option_string("size_measure", "width").one_of({"width", "area"}).describe(
       "what max_size_ratio compares: box widths (heights of contour boxes are assumed) or areas");
+  c.option_double("bottom_tolerance", 0.25).range(0.0, 10.0).describe(
+      "iou_kind width: the contour's ground line must lie within this share of the CNN box height of "
+      "its bottom edge (rejects objects behind); 0: off");
   c.option_double("max_distance", 50.0).range(0.0, 1000.0).describe(
       "only LiDAR objects within this distance of the vehicle are matched (m)");
 }
@@ -32,6 +35,7 @@ Status read_common(const roadwork::Options& o, m::MatchParams* p) {
   p->iou_threshold = o.get_double("iou_threshold");
   p->max_size_ratio = o.get_double("max_size_ratio");
   p->max_distance = o.get_double("max_distance");
+  p->bottom_tolerance = o.get_double("bottom_tolerance");
   if (!m::parse_iou_kind(o.get_string("iou_kind"), &p->iou_kind))
     return Status::invalid("iou_kind must be full or width");
   if (!m::parse_size_measure(o.get_string("size_measure"), &p->size_measure))

@@ -38,6 +38,9 @@ class ContourProjectorNode : public roadwork::Node {
         "z of the contour points in the vehicle frame (m)");
     c.option_double("near_plane", 0.3).range(0.01, 10.0).describe(
         "camera depth below which contours are cut, with a point interpolated there (m)");
+    c.option_double("box_margin", 0.0).range(0.0, 2.0).describe(
+        "widen contour boxes by this at the object's depth on both sides (m): contour noise and low "
+        "parts (panel feet) the CNN box includes; 0 = the paper's box");
     c.option_bool("compensate_motion", true).describe(
         "move contours from the LiDAR time to the image time using the odometry history");
     c.option_double("history_s", 2.0).range(0.1, 60.0).describe("odometry history kept (s)");
@@ -50,6 +53,7 @@ class ContourProjectorNode : public roadwork::Node {
     params_.assumed_height = o.get_double("assumed_height");
     params_.ground_height = o.get_double("ground_height");
     params_.near_plane = o.get_double("near_plane");
+    params_.box_margin = o.get_double("box_margin");
     compensate_ = o.get_bool("compensate_motion");
     history_ = proj::PoseHistory(o.get_double("history_s"), o.get_double("max_extrapolation_s"));
     return Status::ok();

@@ -92,6 +92,14 @@ void ContourProjector::project(const Polyline& contour_vehicle, ContourBox* out)
   all.insert(all.end(), out->top_px.begin(), out->top_px.end());
   Box box = geometry::bounding_box(all);
   if (top_leaves_view) box.y0 = 0.0;
+  if (params_.box_margin > 0) {
+    double depth = 0.0;
+    for (const Vec3& pc : inside) depth += pc.z();
+    depth /= static_cast<double>(inside.size());
+    const double m = camera_.info().fx * params_.box_margin / std::max(depth, params_.near_plane);
+    box.x0 -= m;
+    box.x1 += m;
+  }
   box = geometry::clip(box, w, h);
   // A contour seen edge-on projects to a vertical line: give it a pixel of width so IoU works.
   if (box.x1 - box.x0 < 1.0) {

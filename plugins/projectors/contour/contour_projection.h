@@ -20,6 +20,10 @@ struct ProjectionParams {
   double assumed_height = 1.60;  // m, top line above the ground
   double ground_height = 0.0;    // m, z of the contour points in the vehicle frame
   double near_plane = 0.3;       // m, camera depth below which a contour is cut
+  // m, widens the contour box on both sides by this much at the object's depth. The ECU's
+  // contour is the object at scan height with ~10 cm noise; the CNN box also takes in what
+  // stands lower and wider (a panel's foot plate). 0: the paper's box from the points alone.
+  double box_margin = 0.0;
 };
 
 // A half-space n . p + c >= 0 in the camera frame.
