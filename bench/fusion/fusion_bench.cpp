@@ -1,6 +1,7 @@
 // Everything but the CNN, per LiDAR frame: contour projection of the scan, the paper's matcher,
 // the speed-adaptive tracker and the aggregation, as the graph runs them (without the
-// scheduler). The scan always holds 20 contours; the open site holds N = 10, 50 or 200 objects.
+// scheduler). The scan always holds 20 contours; the open site holds N = 10, 50, 61 (the size the
+// plain Python implementation was measured with) or 200 objects.
 //
 // Per-frame latencies are timed one by one; the counters p50_us and p99_us are their median and
 // 99th percentile within a run (Google Benchmark's own time is the mean).
@@ -167,7 +168,7 @@ void BM_FusionFrame(benchmark::State& state) {
   state.counters["sites"] = static_cast<double>(pipe.sites);
 }
 
-BENCHMARK(BM_FusionFrame)->Arg(10)->Arg(50)->Arg(200)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+BENCHMARK(BM_FusionFrame)->Arg(10)->Arg(50)->Arg(61)->Arg(200)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 }  // namespace
 
