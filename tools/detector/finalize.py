@@ -31,11 +31,9 @@ def main():
     torch.set_num_threads(2)
     rng = np.random.default_rng(a.seed)
     model, ck = load_checkpoint(a.checkpoint)
-    # BN statistics: a sample of the training frames, as train.py does
-    train = Dataset([os.path.join(a.work, "train")], log=log)
-    recalibrate_bn(model, train, rng)
-    del train
     calib = [d for d in (os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps")) if os.path.isdir(d)]
+    # BN statistics from full frames of the training scenarios (the calibration renders)
+    recalibrate_bn(model, Dataset(calib, log=log, every=3), rng)
     model, info = calibrate(model, calib, log)
     val_dir = os.path.join(a.work, "val")
     val = quick_eval(model, Dataset([val_dir], log=log), model.nc) if os.path.isdir(val_dir) else None

@@ -51,12 +51,12 @@ def _nms(boxes, scores, iou):
 
 
 @torch.no_grad()
-def collect(model, roots, min_score=0.05, iou=0.5, input_wh=(640, 352)):
+def collect(model, roots, min_score=0.05, iou=0.5, input_wh=(640, 352), every=1):
     """(logit, is_true_positive) of every box the model reports above min_score after NMS."""
     model.eval()
     logits, hits = [], []
     for root in roots:
-        ds = Dataset([root], *input_wh, log=lambda *_: None)
+        ds = Dataset([root], *input_wh, log=lambda *_: None, every=every)
         index = ignore_boxes(root, ds)
         for img, lab, path in zip(ds.images, ds.labels, ds.names):
             x = torch.from_numpy(np.ascontiguousarray(img[:, :, ::-1].transpose(2, 0, 1)))[None].float() / 255
@@ -142,8 +142,8 @@ def apply(model, a, b):
     return model
 
 
-def calibrate(model, roots, log=print):
-    logits, hits = collect(model, roots)
+def calibrate(model, roots, log=print, every=1):
+    logits, hits = collect(model, roots, every=every)
     if len(hits) < 20 or hits.min() == hits.max():
         log(f"calibration skipped: {len(hits)} boxes, {int(hits.sum())} true")
         return model, None

@@ -50,11 +50,12 @@ def list_images(root):
 
 
 class Dataset:
-    def __init__(self, roots, input_w=640, input_h=352, log=print):
+    def __init__(self, roots, input_w=640, input_h=352, log=print, every=1):
+        """every: keep every n-th image of each folder (quick subsets)."""
         self.input_w, self.input_h = input_w, input_h
         self.images, self.labels, self.names = [], [], []
         for root in roots:
-            for img_path, lbl_path in list_images(root):
+            for img_path, lbl_path in list_images(root)[::every]:
                 img = cv2.imread(img_path, cv2.IMREAD_COLOR)
                 if img is None:
                     raise RuntimeError(f"cannot read {img_path}")
