@@ -1,18 +1,18 @@
-description: Demo - simulated drive through roadworks, detector, the paper's fusion, GeoJSON, summary and annotated video
+description: Demo - simulated drive through roadworks, the embedded YOLO model, the paper's fusion, GeoJSON, summary and annotated video
 # ./scripts/demo runs this into out/demo/. roadwork run graphs/sim_demo.yaml --out DIR  ->  DIR/roadworks.geojson, summary.txt, annotated.avi, truth.geojson
-# Fast runs (tests): --set render=false --set video=""
+# --set video="" skips the video; --set scenario=scenarios/NAME.yaml picks another drive.
 progress: lidar/objects
 parameters:
   scenario: ../scenarios/urban_lane_closure.yaml
   speed_kmh: 0          # 0: the scenario's speed profile; the study drives 30/50/80/100
   seed: -1              # simulator seed; -1: the scenario's
   noise_m: -1           # LiDAR contour noise SD (m); -1: the scenario's (0.10)
-  render: true          # false: no camera frames (the oracle needs none), no video frames
+  render: true          # the detector needs the frames
   video: annotated.avi  # "" = no video
-  detector_seed: 0
+  model: ../models/roadwork_yolo.onnx
   # The paper's full IoU against the assumed 1.60 m contour box can never match a 0.75 m cone
-  # (IoU ~0.47 < 0.5, docs/pipeline.md); width-only IoU finds the cone sites and changes nothing
-  # else on the suite. --set iou_kind=full gives the paper's matcher exactly.
+  # (IoU ~0.47 < 0.5); width-only IoU, with the ground line checked, finds them and adds no false
+  # roadwork on the suite (docs/pipeline.md). --set iou_kind=full gives the paper's matcher.
   iou_kind: width
   box_margin: 0.0
 nodes:
@@ -22,18 +22,13 @@ nodes:
     outputs: {IMAGE: camera/image, INFO: camera/info, TRUTH: camera/truth, OBJECTS: lidar/objects, ODOM: odom,
               ORIGIN: geo/origin}
 
-  # The paper's camera processing: one detection pass per LiDAR scan, on the latest frame.
-  # The embedded model (models/roadwork_yolo.onnx) is not shipped yet: until it is, the oracle
-  # detector stands in. Once it exists, replace this node by
-  #   - name: detector
-  #     type: detector.yolo_opencv
-  #     options: {model: ../models/roadwork_yolo.onnx}
-  #     inputs: {IMAGE: camera/image, TRIGGER: lidar/objects}
-  #     outputs: {DETECTIONS: detections}
+  # The paper's camera processing: one detection pass per LiDAR scan, on the latest frame, with
+  # the embedded model (docs/detector.md). For a run without the network, graphs/sim_oracle.yaml
+  # has the oracle detector in its place.
   - name: detector
-    type: detector.oracle
-    options: {seed: $(detector_seed)}
-    inputs: {TRUTH: camera/truth, TRIGGER: lidar/objects}
+    type: detector.yolo_opencv
+    options: {model: $(model)}
+    inputs: {IMAGE: camera/image, TRIGGER: lidar/objects}
     outputs: {DETECTIONS: detections}
 
   - name: fusion

@@ -11,8 +11,8 @@ parameters:
   video: annotated.avi  # "" = no video
   detector_seed: 0
   # The paper's full IoU against the assumed 1.60 m contour box can never match a 0.75 m cone
-  # (IoU ~0.47 < 0.5, docs/pipeline.md); width-only IoU finds the cone sites and changes nothing
-  # else on the suite. --set iou_kind=full gives the paper's matcher exactly.
+  # (IoU ~0.47 < 0.5); width-only IoU, with the ground line checked, finds them and adds no false
+  # roadwork on the suite (docs/pipeline.md). --set iou_kind=full gives the paper's matcher.
   iou_kind: width
   box_margin: 0.0
 nodes:
