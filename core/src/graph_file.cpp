@@ -342,13 +342,13 @@ class Expander {
     }
 
     if (sub_v) {
-      expand_subgraph(n, *sub_v, full_name, scope, inputs, outputs, options);
+      expand_subgraph(n, substitute(*sub_v, scope, full_name), full_name, scope, inputs, outputs, options);
       return;
     }
 
     NodeSpec spec_node;
     spec_node.name = full_name;
-    spec_node.type = type_v->scalar;
+    spec_node.type = substitute(*type_v, scope, full_name).scalar;  // `type: $(detector)` picks a backend
     spec_node.loc = n.loc;
     spec_node.type_loc = type_v->loc;
     if (options)
@@ -392,7 +392,8 @@ class Expander {
   void expand_subgraph(const RawValue& n, const RawValue& sub_v, const std::string& full_name, Scope& scope,
                        const std::vector<std::pair<std::string, InputBinding>>& inputs,
                        const std::vector<std::pair<std::string, OutputBinding>>& outputs, const RawValue* options) {
-    const std::string file = absolute_path(sub_v.scalar, parent_dir(scope.file));
+    // Relative to the file that wrote the path (a $(parameter) may come from elsewhere).
+    const std::string file = absolute_path(sub_v.scalar, sub_v.base_dir.empty() ? parent_dir(scope.file) : sub_v.base_dir);
     if (!file_exists(file)) {
       diags_.add(sub_v.loc, full_name, "subgraph", "subgraph file '" + sub_v.scalar + "' not found (looked for " + file + ")");
       return;

@@ -200,3 +200,20 @@ TEST(GraphFile, MissingFile) {
   load_graph_file("/nonexistent/graph.yaml", {}, d);
   EXPECT_TRUE(rwtest::has_diag(d, {"graph.yaml", "cannot read graph file"}));
 }
+
+TEST(GraphFile, TypeAndSubgraphTakeParameters) {
+  const std::string dir = rwtest::temp_dir("param-type");
+  rwtest::write_file(dir, "variant_b.yaml", "nodes:\n  - name: inner\n    type: example.record\n    inputs: {IN: x}\n");
+  const std::string file = rwtest::write_file(dir, "g.yaml",
+                                              "parameters: {kind: example.scale, variant: variant_a.yaml}\n"
+                                              "nodes:\n"
+                                              "  - name: n\n"
+                                              "    type: $(kind)\n"
+                                              "  - name: s\n"
+                                              "    subgraph: $(variant)\n");
+  Diagnostics d;
+  GraphSpec g = load_graph_file(file, {{"kind", "example.sum"}, {"variant", dir + "/variant_b.yaml"}}, d);
+  ASSERT_TRUE(d.empty()) << d.to_string();
+  EXPECT_EQ(node(g, "n")->type, "example.sum");
+  EXPECT_NE(node(g, "s/inner"), nullptr);
+}
