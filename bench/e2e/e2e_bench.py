@@ -45,13 +45,24 @@ def sets(args):
 def run_once(exe, graph, extra, out_dir):
     cmd = [exe, "run", graph, "--quiet", "--out", out_dir] + extra
     t0 = time.time()
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    wall = time.time() - t0
-    if r.returncode != 0:
-        sys.exit("bench_e2e: %s failed (exit %d):\n%s" % (" ".join(cmd), r.returncode, r.stderr))
+    with tempfile.TemporaryFile(mode="w+") as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.time() - t0
+        if proc.returncode != 0:
+            err.seek(0)
+            sys.exit("bench_e2e: %s failed (exit %d):\n%s" % (" ".join(cmd), proc.returncode, err.read()))
     with open(os.path.join(out_dir, "stats.json")) as f:
         stats = json.load(f)
     stats["process_wall_s"] = wall
+    # CPU seconds of the run: on a machine shared with other work, frames per CPU second is the
+    # steadier figure (OpenCV may use more than one thread, so it can also exceed the wall rate).
+    stats["cpu_s"] = usage.ru_utime + usage.ru_stime
+    # Time spent in nodes with inputs: what remains when the sources are recorded data, not a
+    # simulator rendering frames.
+    stats["pipeline_s"] = sum(n["calls"] * n["mean_us"] for n in stats["nodes"] if n["packets_in"] > 0) / 1e6
+    stats["sources_s"] = sum(n["calls"] * n["mean_us"] for n in stats["nodes"] if n["packets_in"] == 0) / 1e6
     return stats
 
 
@@ -80,16 +91,27 @@ def throughput(args, exe, report):
         runs.sort(key=lambda s: s["frames_per_s"])
         med = runs[len(runs) // 2]
         fps = [s["frames_per_s"] for s in runs]
+        per_cpu = [s["frames"] / s["cpu_s"] for s in runs if s["cpu_s"] > 0]
+        per_pipeline = [s["frames"] / s["pipeline_s"] for s in runs if s["pipeline_s"] > 0]
         res = {"graph": graph, "repeat": args.repeat, "frames": med["frames"], "sim_s": med["sim_s"],
                "median_frames_per_s": statistics.median(fps), "min_frames_per_s": min(fps),
                "max_frames_per_s": max(fps), "median_wall_s": statistics.median(s["wall_s"] for s in runs),
+               "median_cpu_s": statistics.median(s["cpu_s"] for s in runs),
+               "median_frames_per_cpu_s": statistics.median(per_cpu) if per_cpu else None,
+               "median_pipeline_frames_per_s": statistics.median(per_pipeline) if per_pipeline else None,
+               "median_sources_s": statistics.median(s["sources_s"] for s in runs),
                "realtime_factor": med["sim_s"] / med["wall_s"] if med["wall_s"] > 0 else None,
+               "load_average": os.getloadavg()[0],
                "nodes": med["nodes"]}
         results.append(res)
         print("%s: %.1f frames/s median of %d (min %.1f, max %.1f); %d frames, %.1f s sensor time in %.2f s wall "
               "(%.1fx real time)" % (graph, res["median_frames_per_s"], args.repeat, res["min_frames_per_s"],
                                      res["max_frames_per_s"], res["frames"], res["sim_s"], res["median_wall_s"],
                                      res["realtime_factor"] or 0.0))
+        print("  %.2f s CPU: %.1f frames per CPU second; without the sources' %.2f s (simulator, rendering): "
+              "%.1f frames/s; load average %.1f" % (res["median_cpu_s"], res["median_frames_per_cpu_s"] or 0.0,
+                                                    res["median_sources_s"], res["median_pipeline_frames_per_s"] or 0.0,
+                                                    res["load_average"]))
         print(latency_table(med))
         print()
     report["throughput"] = results
