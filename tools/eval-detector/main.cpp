@@ -95,7 +95,8 @@ bool load_set(const std::string& dir, std::vector<Frame>* frames, std::string* e
         *err = (root / "frames.jsonl").string() + ": malformed line";
         return false;
       }
-      records[j["name"].get<std::string>()] = std::move(j);
+      const std::string name = j["name"].get<std::string>();  // before j is moved from
+      records[name] = std::move(j);
     }
   }
   std::vector<fs::path> images;
