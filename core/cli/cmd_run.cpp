@@ -39,8 +39,8 @@ void usage(FILE* f) {
                "  --out DIR                output folder (default out/<graph name>); stats.json goes there\n"
                "  --realtime               threads, bounded queues, sources paced to the wall clock\n"
                "  --speed X                real-time pace factor (1 = real time, 0 = as fast as possible)\n"
-               "  --stats                  print the per-node statistics table at the end\n"
-               "  --quiet                  no progress line, warnings and errors only\n"
+               "  --stats                  print the per-node statistics table at the end (default)\n"
+               "  --quiet                  no progress line, no statistics table, warnings and errors only\n"
                "  --log-level LEVEL        debug, info, warning, error (default info)\n"
                "\n"
                "Default mode is deterministic: packets in timestamp order, the same input gives the same\n"
@@ -58,6 +58,7 @@ int cmd_run(const Args& args) {
   }
   core::RunRequest req;
   req.progress = true;
+  req.print_stats = true;
   auto need_value = [&](size_t i) {
     if (i + 1 >= args.size()) {
       std::fprintf(stderr, "roadwork run: %s needs a value\n", args[i].c_str());
@@ -87,9 +88,10 @@ int cmd_run(const Args& args) {
         return 2;
       }
     } else if (a == "--stats") {
-      req.print_stats = true;
+      req.print_stats = true;  // the default; kept so scripts can say it
     } else if (a == "--quiet") {
       req.progress = false;
+      req.print_stats = false;
       req.log_level = LogLevel::kWarning;
     } else if (a == "--log-level") {
       if (!need_value(i)) return 2;
