@@ -1,5 +1,6 @@
 // Renderer: same seed gives identical bytes; the truth does not depend on rendering; labels
-// match what is drawn; occluded objects report their visible share.
+// match what is drawn; occluded objects report their visible share; dataset labels follow the
+// annotator rule (visible share including the image border) at any output size.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -8,6 +9,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "roadwork_sim/dataset.h"
 #include "roadwork_sim/renderer.h"
@@ -231,6 +236,87 @@ TEST(Dataset, WritesImagesLabelsAndIndex) {
   EXPECT_EQ(images, stats.frames);
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "dataset.yaml"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "frames.jsonl"));
+}
+
+
+// A barrier row right beside the ego lane: near elements run out of the image at its border.
+const char* kRowBeside = R"(name: row
+seed: 4
+lighting: {variation: 0.0, noise: 0.0}
+scenery: {style: none}
+rig: {preset: madeingermany}
+roads:
+  - {id: main, lanes_right: 2, lanes_left: 0, lane_width: 3.25, sidewalk_right: 3, verge_right: 1, verge_left: 1,
+     segments: [{straight: 200}]}
+route: {road: main, lane: 2, from: 0, to: 150, speed_kmh: 50}
+sites:
+  - {name: r, generator: lane_closure, side: right, from: 50, length: 60, taper: 10, element: barrier, offset: 0.2}
+)";
+
+std::map<std::string, std::vector<std::string>> read_label_files(const std::filesystem::path& dir) {
+  std::map<std::string, std::vector<std::string>> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "labels")) {
+    std::ifstream in(e.path());
+    auto& lines = out[e.path().stem().string()];
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  return out;
+}
+
+TEST(Dataset, LabelsWhatAnAnnotatorWouldBoxAtAnyOutputSize) {
+  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_dataset_rule_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string scen = (dir / "row.yaml").string();
+  std::ofstream(scen) << kRowBeside;
+  DatasetOptions opt;
+  opt.scenarios = {scen};
+  opt.speeds_kmh = {50};
+  opt.every = 9;
+  DatasetStats small_stats, full_stats;
+  std::string error;
+  std::ostringstream log;
+  opt.out_dir = (dir / "small").string();
+  ASSERT_TRUE(render_dataset(opt, &small_stats, &error, log)) << error;
+  opt.out_dir = (dir / "full").string();
+  opt.width = opt.height = 0;
+  ASSERT_TRUE(render_dataset(opt, &full_stats, &error, log)) << error;
+
+  // The same frames get the same labels whether written at 640x352 or at the camera's size.
+  const auto small = read_label_files(dir / "small"), full = read_label_files(dir / "full");
+  EXPECT_EQ(small, full);
+  EXPECT_GT(full_stats.labels[kBarrier], 20);
+
+  // Every label follows the rule, every object that meets it has a label.
+  int cut_by_border = 0, cut_but_labelled = 0, inside = 0;
+  std::ifstream index(dir / "full" / "frames.jsonl");
+  for (std::string line; std::getline(index, line);) {
+    const auto rec = nlohmann::json::parse(line);
+    const double iw = rec["image_width"], ih = rec["image_height"];
+    int expected = 0;
+    for (const auto& t : rec["truth"]) {
+      if (t["class_id"].get<int>() < 0) continue;
+      const double vis = t["visible_fraction"], in_view = t["in_view_fraction"];
+      const auto& b = t["box"];
+      const double x0 = b[0], y0 = b[1], x1 = b[2], y1 = b[3];
+      EXPECT_GE(in_view, 0.0);
+      EXPECT_LE(in_view, 1.0);
+      // Nothing of an object whose box keeps clear of the border lies outside the image.
+      if (x0 > 40 && y0 > 40 && x1 < iw - 40 && y1 < ih - 40) {
+        EXPECT_GT(in_view, 0.99) << t.dump();
+        ++inside;
+      }
+      const bool kept = t["distance"].get<double>() <= opt.max_distance_m && vis * in_view >= opt.min_visible &&
+                        x1 - x0 >= opt.min_box_px && y1 - y0 >= opt.min_box_px;
+      expected += kept;
+      if (vis >= opt.min_visible && in_view < opt.min_visible && t["distance"].get<double>() < 20) ++cut_by_border;
+      if (kept && in_view < 0.95) ++cut_but_labelled;
+    }
+    EXPECT_EQ(rec["labels"].get<int>(), expected) << rec["name"];
+  }
+  EXPECT_GT(inside, 20);
+  EXPECT_GT(cut_by_border, 2) << "near elements mostly beyond the border are seen whole on the canvas, not labelled";
+  EXPECT_GT(cut_but_labelled, 0) << "an element that keeps most of itself in the image is still labelled";
 }
 
 }  // namespace

@@ -12,6 +12,9 @@
 #include <iomanip>
 #include <ostream>
 #include <sstream>
+#include <unordered_map>
+
+#include <roadwork/geometry.h>
 
 #include "roadwork_sim/random.h"
 #include "roadwork_sim/renderer.h"
@@ -35,6 +38,67 @@ struct FrameTask {
 };
 
 std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+// Share of an object's projected extent that lies inside the camera's view. The renderer's
+// visible fraction is measured on its canvas only, so an element mostly beyond the image border
+// counts as whole there; a label must also account for what the border cuts off. Measured on the
+// undistorted (pinhole) image plane, where the view is the rectangle spanned by the image border
+// (the renderer's canvas), and with the object's box standing in for its area.
+class ViewShare {
+ public:
+  ViewShare(const World& world, const CameraModel& model) : world_(world), model_(model) {
+    const CameraInfo& ci = model.info();
+    view_ = Box{1e18, 1e18, -1e18, -1e18};
+    auto add = [&](double u, double v) {
+      const Vec3 r = model.ray_camera(Vec2(u, v));
+      const double x = ci.fx * r.x() / r.z() + ci.cx, y = ci.fy * r.y() / r.z() + ci.cy;
+      view_.x0 = std::min(view_.x0, x), view_.x1 = std::max(view_.x1, x);
+      view_.y0 = std::min(view_.y0, y), view_.y1 = std::max(view_.y1, y);
+    };
+    for (int i = 0; i <= 32; ++i) {
+      const double u = ci.width * i / 32.0, v = ci.height * i / 32.0;
+      add(u, 0), add(u, ci.height), add(0, v), add(ci.width, v);
+    }
+    for (size_t i = 0; i < world.objects.size(); ++i) by_id_[world.objects[i].id] = i;
+  }
+
+  double operator()(std::uint32_t object_id, const Pose2& vehicle) const {
+    const auto it = by_id_.find(object_id);
+    if (it == by_id_.end()) return 1.0;
+    const CameraInfo& ci = model_.info();
+    constexpr double kNear = 0.3;  // the renderer's near plane
+    Box box{1e18, 1e18, -1e18, -1e18};
+    std::vector<Vec3> cam;
+    for (const auto& f : world_.objects[it->second].model.faces) {
+      cam.clear();
+      for (const auto& p : f.points) {
+        const Vec2 v = vehicle.to_vehicle(p.head<2>());
+        cam.push_back(model_.to_camera(Vec3(v.x(), v.y(), p.z())));
+      }
+      // Clip the face at the near plane, then take the pinhole image of what is left.
+      for (size_t i = 0; i < cam.size(); ++i) {
+        const Vec3& a = cam[i];
+        const Vec3& b = cam[(i + 1) % cam.size()];
+        auto add = [&](const Vec3& q) {
+          const double x = std::clamp(ci.fx * q.x() / q.z() + ci.cx, -1e7, 1e7);
+          const double y = std::clamp(ci.fy * q.y() / q.z() + ci.cy, -1e7, 1e7);
+          box.x0 = std::min(box.x0, x), box.x1 = std::max(box.x1, x);
+          box.y0 = std::min(box.y0, y), box.y1 = std::max(box.y1, y);
+        };
+        if (a.z() >= kNear) add(a);
+        if ((a.z() >= kNear) != (b.z() >= kNear)) add(a + (kNear - a.z()) / (b.z() - a.z()) * (b - a));
+      }
+    }
+    if (!box.valid() || box.area() <= 0) return 1.0;
+    return std::clamp(geometry::intersection_area(box, view_) / box.area(), 0.0, 1.0);
+  }
+
+ private:
+  const World& world_;
+  const CameraModel& model_;
+  Box view_;
+  std::unordered_map<std::uint32_t, size_t> by_id_;
+};
 
 }  // namespace
 
@@ -69,6 +133,7 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
       Trajectory traj(world->route);
       Renderer renderer(*world);
       const CameraInfo& info = renderer.info();
+      const ViewShare view_share(*world, renderer.model());
       const int ow = opt.width > 0 ? opt.width : info.width, oh = opt.height > 0 ? opt.height : info.height;
       const double fps = world->rig.camera.fps;
       const auto n_frames = static_cast<std::int64_t>(std::floor(traj.duration() * fps));
@@ -89,13 +154,15 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
         task.t = t;
         task.truth = nlohmann::json::array();
         for (const auto& b : truth.items) {
+          const double in_view = b.class_id >= 0 ? view_share(b.object_id, st.pose) : 1.0;
           task.truth.push_back({{"object_id", b.object_id}, {"class_id", b.class_id}, {"kind", b.kind},
                                 {"box", {b.box.x0, b.box.y0, b.box.x1, b.box.y1}}, {"distance", b.distance},
-                                {"visible_fraction", b.visible_fraction}});
-          if (b.class_id < 0 || b.distance > opt.max_distance_m || b.visible_fraction < opt.min_visible) continue;
-          const double sx = static_cast<double>(ow) / info.width, sy = static_cast<double>(oh) / info.height;
-          const double w = b.box.width() * sx, h = b.box.height() * sy;
-          if (w < opt.min_box_px || h < opt.min_box_px) continue;
+                                {"visible_fraction", b.visible_fraction}, {"in_view_fraction", in_view}});
+          // What an annotator would box: near enough, at least `min_visible` of the whole object
+          // seen (neither hidden behind others nor cut off by the image border), and not a sliver.
+          if (b.class_id < 0 || b.distance > opt.max_distance_m || b.visible_fraction * in_view < opt.min_visible)
+            continue;
+          if (b.box.width() < opt.min_box_px || b.box.height() < opt.min_box_px) continue;
           std::ostringstream line;
           line << b.class_id << std::fixed << std::setprecision(6) << ' ' << b.box.center().x() / info.width << ' '
                << b.box.center().y() / info.height << ' ' << b.box.width() / info.width << ' '

@@ -1,6 +1,8 @@
 // Detector training data from simulated drives (`roadwork-sim render-dataset`): JPEG frames and
-// YOLO labels of the roadwork objects visible within 50 m, with randomised appearance per
-// (scenario, speed, seed), and a chosen share of background frames (distractors only).
+// YOLO labels of the roadwork objects an annotator would box (within 50 m, at least half of the
+// object seen: neither mostly hidden behind others nor mostly beyond the image border), with
+// randomised appearance per (scenario, speed, seed), and a chosen share of background frames
+// (distractors only). The same rule makes training and evaluation sets.
 #pragma once
 
 #include <cstdint>
@@ -19,8 +21,9 @@ struct DatasetOptions {
   int width = 640, height = 352;    // output size; 0 = the camera's full size
   double background_fraction = -1;  // share of background frames to keep; < 0 keeps all
   double max_distance_m = 50.0;     // label objects up to this distance
-  double min_visible = 0.3;         // and at least this share visible
-  double min_box_px = 4.0;          // box side at the output size
+  double min_visible = 0.5;         // and at least this share of the whole object visible
+                                    // (occlusion times the share inside the image)
+  double min_box_px = 4.0;          // box side in camera pixels, whatever the output size
   int jpeg_quality = 92;
   bool variation = true;
 };
