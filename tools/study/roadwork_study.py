@@ -27,6 +27,7 @@ import math
 import os
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import time
@@ -183,13 +184,14 @@ def execute(run, args, bindir):
     return run
 
 
-def summarize(runs):
+def summarize(runs, detector_order):
     """Pools the points of all scenarios of one detector/speed/noise condition."""
     groups = {}
     for r in runs:
         groups.setdefault((r.detector, r.speed, r.noise), []).append(r)
     rows = []
-    for (det, speed, noise), rs in sorted(groups.items()):
+    order = lambda item: (detector_order.index(item[0][0]), item[0][1], item[0][2])
+    for (det, speed, noise), rs in sorted(groups.items(), key=order):
         errors, truth, found, false, missed, failed = [], 0, 0, 0, [], []
         frames, wall = 0, 0.0
         for r in rs:
@@ -208,6 +210,8 @@ def summarize(runs):
         st = stats(errors)
         rows.append({"detector": det, "speed_kmh": speed, "noise_m": noise, "runs": len(rs), "failed_runs": failed,
                      "points": st["points"], "mean_error_m": st["mean"], "sd_error_m": st["sd"],
+                     "median_error_m": statistics.median(errors) if errors else None,
+                     "quartiles_m": statistics.quantiles(errors, n=4)[::2] if len(errors) > 1 else None,
                      "max_error_m": st["max"], "sites_truth": truth, "sites_found": found, "sites_false": false,
                      "missed": missed, "frames_per_s": frames / wall if wall > 0 else None})
     return rows
@@ -217,13 +221,13 @@ def write_table(rows, runs, out, args, elapsed):
     lines = ["# Accuracy study", "",
              "Start, end and far-corner errors pooled over the scenarios of each condition (`roadwork eval`).",
              "Speed sweep at %g cm LiDAR noise, noise sweep at %g km/h." % (args.reference_noise * 100, args.reference_speed),
-             "", "| detector | speed km/h | noise cm | points | mean ± SD (m) | max (m) | sites found | false sites | frames/s |",
+             "", "| detector | speed km/h | noise cm | points | mean ± SD (m) | median (m) | max (m) | sites found | false sites |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ms = "n/a" if r["mean_error_m"] is None else "%.3f ± %.3f" % (r["mean_error_m"], r["sd_error_m"])
-        lines.append("| %s | %g | %g | %d | %s | %s | %d / %d | %d | %s |" % (
-            r["detector"], r["speed_kmh"], r["noise_m"] * 100, r["points"], ms, fmt(r["max_error_m"]),
-            r["sites_found"], r["sites_truth"], r["sites_false"], fmt(r["frames_per_s"], 1)))
+        lines.append("| %s | %g | %g | %d | %s | %s | %s | %d / %d | %d |" % (
+            r["detector"], r["speed_kmh"], r["noise_m"] * 100, r["points"], ms, fmt(r["median_error_m"]),
+            fmt(r["max_error_m"]), r["sites_found"], r["sites_truth"], r["sites_false"]))
     failed = [r for r in runs if r.error]
     if any(r["missed"] for r in rows):
         lines += ["", "Missed sites:", ""]
@@ -248,11 +252,11 @@ def write_table(rows, runs, out, args, elapsed):
         f.write("\n".join(lines))
     with open(os.path.join(out, "study.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["detector", "speed_kmh", "noise_m", "points", "mean_error_m", "sd_error_m", "max_error_m",
-                    "sites_truth", "sites_found", "sites_false", "frames_per_s"])
+        keys = ["detector", "speed_kmh", "noise_m", "points", "mean_error_m", "sd_error_m", "median_error_m",
+                "max_error_m", "sites_truth", "sites_found", "sites_false", "frames_per_s"]
+        w.writerow(keys)
         for r in rows:
-            w.writerow([r[k] for k in ["detector", "speed_kmh", "noise_m", "points", "mean_error_m", "sd_error_m",
-                                       "max_error_m", "sites_truth", "sites_found", "sites_false", "frames_per_s"]])
+            w.writerow([r[k] for k in keys])
     with open(os.path.join(out, "study.json"), "w") as f:
         json.dump({"conditions": rows,
                    "runs": [{"detector": r.detector, "scenario": r.scenario, "speed_kmh": r.speed, "noise_m": r.noise,
@@ -266,34 +270,41 @@ def plot(rows, out, args):
     import matplotlib.pyplot as plt
 
     def one(key, fixed_key, fixed_value, xlabel, scale, name, title):
-        fig, ax = plt.subplots(figsize=(6.4, 4.2))
-        for det in sorted({r["detector"] for r in rows}):
+        # Left: the typical point (median, interquartile band), on the scale of the targets.
+        # Right: mean and max on a log scale, where a few split or missed-end sites show.
+        fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+        for det in [d for d in dict.fromkeys(r["detector"] for r in rows)]:
             pts = sorted((r[key] * scale, r) for r in rows
                          if r["detector"] == det and abs(r[fixed_key] - fixed_value) < 1e-9 and r["points"] > 0)
             if not pts:
                 continue
             xs = [x for x, _ in pts]
-            line = ax.errorbar(xs, [r["mean_error_m"] for _, r in pts], yerr=[r["sd_error_m"] for _, r in pts],
-                               marker="o", capsize=4, label="%s mean ± SD" % det)
-            ax.plot(xs, [r["max_error_m"] for _, r in pts], linestyle="--", marker="x", color=line[0].get_color(),
-                    label="%s max" % det)
-        ax.axhline(0.15, color="grey", linewidth=0.8, linestyle=":", label="target mean 0.15 m")
-        ax.axhline(0.5, color="grey", linewidth=0.8, linestyle="--", label="target max 0.5 m")
-        ax.axhline(0.32, color="black", linewidth=0.8, linestyle="-.", label="paper mean 0.32 m")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("error of start/end/far corner (m)")
-        ax.set_title(title)
-        ax.set_ylim(bottom=0)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+            line, = ax.plot(xs, [r["median_error_m"] for _, r in pts], marker="o", label="%s median" % det)
+            q = [r["quartiles_m"] or [r["median_error_m"]] * 2 for _, r in pts]
+            ax.fill_between(xs, [a for a, _ in q], [b for _, b in q], color=line.get_color(), alpha=0.15)
+            ax2.plot(xs, [r["mean_error_m"] for _, r in pts], marker="o", color=line.get_color(), label="%s mean" % det)
+            ax2.plot(xs, [r["max_error_m"] for _, r in pts], marker="x", linestyle="--", color=line.get_color(),
+                     label="%s max" % det)
+        for a in (ax, ax2):
+            a.axhline(0.15, color="grey", linewidth=0.8, linestyle=":", label="target mean 0.15 m")
+            a.axhline(0.5, color="grey", linewidth=0.8, linestyle="--", label="target max 0.5 m")
+            a.axhline(0.32, color="black", linewidth=0.8, linestyle="-.", label="paper mean 0.32 m")
+            a.set_xlabel(xlabel)
+            a.grid(alpha=0.3)
+            a.legend(fontsize=7)
+        ax.set_ylabel("error (m), median and quartiles")
+        ax.set_ylim(0, 0.6)
+        ax2.set_ylabel("error (m), log scale")
+        ax2.set_yscale("log")
+        fig.suptitle(title)
         fig.tight_layout()
-        fig.savefig(os.path.join(out, name), dpi=120)
+        fig.savefig(os.path.join(out, name), dpi=110)
         plt.close(fig)
 
     one("speed_kmh", "noise_m", args.reference_noise, "speed (km/h)", 1.0, "error_vs_speed.png",
-        "Localization error vs speed (LiDAR noise %g cm)" % (args.reference_noise * 100))
+        "Start/end/far-corner error vs speed (LiDAR noise %g cm)" % (args.reference_noise * 100))
     one("noise_m", "speed_kmh", args.reference_speed, "LiDAR contour noise (cm)", 100.0, "error_vs_noise.png",
-        "Localization error vs LiDAR noise (%g km/h)" % args.reference_speed)
+        "Start/end/far-corner error vs LiDAR noise (%g km/h)" % args.reference_speed)
 
 
 def main(argv):
@@ -324,7 +335,7 @@ def main(argv):
                 r.eval["sites_found"], r.eval["sites_truth"], r.eval["sites_false"]))
             print("[%d/%d] %s %s %g km/h %g cm: %s" % (done, len(runs), r.detector, r.stem, r.speed, r.noise * 100, what),
                   flush=True)
-    rows = summarize(runs)
+    rows = summarize(runs, [d for d, _ in dets])
     write_table(rows, runs, args.out, args, time.time() - t0)
     plot(rows, args.out, args)
     with open(os.path.join(args.out, "study.md")) as f:
