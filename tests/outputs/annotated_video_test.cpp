@@ -199,3 +199,21 @@ TEST(AnnotatedVideo, NoFramesNoFile) {
   EXPECT_TRUE(video.close().is_ok());
   EXPECT_EQ(dir.listing(), "");
 }
+
+TEST(Annotate, BoxesWithoutImageSizeAreTakenAsCameraPixels) {
+  const roadwork::CameraInfo info = camera_info();
+  cv::Mat canvas(470, 910, CV_8UC3, cv::Scalar(60, 60, 60));
+  roadwork::Detections d;  // image_width left 0
+  roadwork::Detection det;
+  det.class_id = roadwork::kTrafficCone;
+  det.box = {400, 400, 600, 500};
+  d.items.push_back(det);
+  FrameLayers layers;
+  layers.detections = &d;
+  layers.camera = &info;
+  AnnotateOptions o;
+  o.status_bar = false;
+  annotate(canvas, layers, o);
+  const cv::Vec3b edge = canvas.at<cv::Vec3b>(225, 200);  // left edge at half size
+  EXPECT_EQ(cv::Scalar(edge[0], edge[1], edge[2]), class_color(roadwork::kTrafficCone));
+}

@@ -69,8 +69,8 @@ void label(cv::Mat& img, const std::string& text, cv::Point org, double font, co
   cv::putText(img, text, org, cv::FONT_HERSHEY_SIMPLEX, font, color, thick, cv::LINE_AA);
 }
 
-void draw_detections(cv::Mat& img, const Detections& d, double font) {
-  const double s = d.image_width > 0 ? static_cast<double>(img.cols) / d.image_width : 1.0;
+void draw_detections(cv::Mat& img, const Detections& d, double font, double fallback_scale) {
+  const double s = d.image_width > 0 ? static_cast<double>(img.cols) / d.image_width : fallback_scale;
   const int thick = std::max(1, cvRound(2 * s * 1.5));
   for (const auto& det : d.items) {
     const cv::Scalar c = class_color(det.class_id);
@@ -81,8 +81,8 @@ void draw_detections(cv::Mat& img, const Detections& d, double font) {
   }
 }
 
-void draw_contours(cv::Mat& img, const ContourBoxes& cb) {
-  const double s = cb.image_width > 0 ? static_cast<double>(img.cols) / cb.image_width : 1.0;
+void draw_contours(cv::Mat& img, const ContourBoxes& cb, double fallback_scale) {
+  const double s = cb.image_width > 0 ? static_cast<double>(img.cols) / cb.image_width : fallback_scale;
   for (const auto& b : cb.boxes) {
     if (!b.in_image) continue;
     const auto bottom = to_points(b.bottom_px, s), top = to_points(b.top_px, s);
@@ -199,8 +199,10 @@ void annotate(cv::Mat& canvas, const FrameLayers& l, const AnnotateOptions& o) {
     const Pose2 pose = l.odometry ? l.odometry->pose : l.active->vehicle_pose;
     draw_roadworks(canvas, *l.active, *l.camera, pose, o);
   }
-  if (o.contours && l.contours) draw_contours(canvas, *l.contours);
-  if (o.detections && l.detections) draw_detections(canvas, *l.detections, font);
+  // Packets that do not say which image size their pixels refer to are taken as the camera's.
+  const double fallback = l.camera && l.camera->width > 0 ? static_cast<double>(canvas.cols) / l.camera->width : 1.0;
+  if (o.contours && l.contours) draw_contours(canvas, *l.contours, fallback);
+  if (o.detections && l.detections) draw_detections(canvas, *l.detections, font, fallback);
   if (o.status_bar) {
     const int h = std::max(18, cvRound(30 * font / 0.55));
     cv::Mat bar = canvas(cv::Rect(0, 0, canvas.cols, std::min(h, canvas.rows)));
