@@ -1,31 +1,42 @@
 #!/usr/bin/python3
-"""Trains the embedded roadwork detector in one command, on CPU, with a fixed seed.
+"""Trains the embedded roadwork detector in one command, on CPU, with a fixed seed and a fixed
+number of optimizer steps (a busy machine makes the run slower, never shorter).
 
     /usr/bin/python3 tools/detector/train.py --sim build/bin/roadwork-sim --work /tmp/rw-train --out models
 
-1. renders the training set with `roadwork-sim render-dataset` (skipped with --data DIR...),
+1. renders the training set with `roadwork-sim render-dataset` (skipped with --data DIR...): the
+   suite scenarios except the held-out ones, the drives without roadwork, and random layouts
+   (rwdet/layouts.py) for more barrier rows, curves and closures on either side;
 2. trains the small YOLO-style network (rwdet/model.py) with task-aligned assignment, CIoU + DFL
-   loss, AdamW, cosine schedule and an EMA of the weights,
-3. exports the EMA weights as <stem>.onnx (decoded), <stem>_raw.onnx (raw maps) and
-   <stem>.torchscript.pt into --out, with a training summary JSON beside them.
+   loss, "don't care" regions on unlabelled roadwork objects, AdamW, cosine schedule over
+   --steps and an EMA of the weights; <work>/resume.pt every 500 steps (--resume continues);
+3. recomputes BatchNorm statistics on full frames, calibrates the scores (rwdet/calibrate.py) and
+   exports the EMA weights as <stem>.onnx (decoded), <stem>_raw.onnx (raw maps) and
+   <stem>.torchscript.pt into --out, with training_summary.json in --work.
 """
-import argparse
-import copy
-import json
-import math
 import os
-import subprocess
-import sys
-import time
 
-import numpy as np
-import torch
+# OpenMP threads that spin while they wait take the core from the thread doing the work when
+# other jobs share the machine: 2.5 s per step instead of 0.8 s on the 2 shared cores here.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import argparse  # noqa: E402
+import copy  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.data import Augmenter, Dataset  # noqa: E402
 from rwdet.decode import decode_maps  # noqa: E402
 from rwdet.export import export_all, save_checkpoint  # noqa: E402
+from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.loss import DetectionLoss  # noqa: E402
 from rwdet.model import CLASS_NAMES, RoadworkYolo, count_parameters  # noqa: E402
 
@@ -33,6 +44,9 @@ THRESHOLDS = (0.75, 0.70, 0.70, 0.70)
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 # Scenarios of the suite the model never sees in training (the evaluation's unseen drives).
 HOLDOUT = ("left_lane_closure", "curve_barrier_closure", "intersection_blockage", "trap_red_white_posts")
+# The training budget in optimizer steps, sized so that the whole command (rendering, training,
+# calibration, export) takes at most an hour on 2 free cores (docs/detector.md).
+STEPS = 8000
 
 
 def has_sites(path):
@@ -88,8 +102,9 @@ def crop(img, lab, size, rng, object_bias=0.7):
     the time: objects keep their pixel scale while a step costs a fraction of a full frame."""
     cw, ch = size
     h, w = img.shape[:2]
-    if len(lab) and rng.random() < object_bias:
-        o = lab[int(rng.integers(len(lab)))]
+    objects = lab[lab[:, 0] >= 0] if len(lab) else lab
+    if len(objects) and rng.random() < object_bias:
+        o = objects[int(rng.integers(len(objects)))]
         cx = (o[1] + o[3]) / 2 + rng.uniform(-0.4, 0.4) * cw
         cy = (o[2] + o[4]) / 2 + rng.uniform(-0.4, 0.4) * ch
         x0 = int(np.clip(cx - cw / 2, 0, w - cw))
@@ -103,21 +118,54 @@ def crop(img, lab, size, rng, object_bias=0.7):
         lab[:, [1, 3]] = (lab[:, [1, 3]] - x0).clip(0, cw)
         lab[:, [2, 4]] = (lab[:, [2, 4]] - y0).clip(0, ch)
         kept = (lab[:, 3] - lab[:, 1]) * (lab[:, 4] - lab[:, 2])
-        lab = lab[(kept > 0.4 * area) & (lab[:, 3] - lab[:, 1] >= 1.5) & (lab[:, 4] - lab[:, 2] >= 2.5)]
+        real = (kept > 0.4 * area) & (lab[:, 3] - lab[:, 1] >= 1.5) & (lab[:, 4] - lab[:, 2] >= 2.5)
+        lab = lab[real | ((lab[:, 0] < 0) & (kept > 0))]
     return out, lab
+
+
+def make_batch(ds, idx, aug, crop_size=None, rng=None):
+    """Images [B, 3, H, W] in 0..1 (RGB) and per-image targets with ignore rows (class -1)."""
+    imgs, targets = [], []
+    for j in idx:
+        img, lab = (ds.images[j], ds.targets(j))
+        if aug:
+            img, lab = aug(img, lab)
+        if crop_size:
+            img, lab = crop(img, lab, crop_size, rng)
+        imgs.append(img[:, :, ::-1].transpose(2, 0, 1))  # BGR HWC -> RGB CHW
+        targets.append(torch.from_numpy(np.ascontiguousarray(lab)))
+    return torch.from_numpy(np.ascontiguousarray(np.stack(imgs))).float().div_(255.0), targets
 
 
 def batches(ds, order, batch, aug, crop_size=None, rng=None):
     for i in range(0, len(order) - batch + 1, batch):
-        imgs, targets = [], []
-        for j in order[i:i + batch]:
-            img, lab = aug(ds.images[j], ds.labels[j]) if aug else (ds.images[j], ds.labels[j])
-            if crop_size:
-                img, lab = crop(img, lab, crop_size, rng)
-            imgs.append(img[:, :, ::-1].transpose(2, 0, 1))  # BGR HWC -> RGB CHW
-            targets.append(torch.from_numpy(np.ascontiguousarray(lab)))
-        x = torch.from_numpy(np.ascontiguousarray(np.stack(imgs))).float().div_(255.0)
-        yield x, targets
+        yield make_batch(ds, order[i:i + batch], aug, crop_size, rng)
+
+
+class Sampler:
+    """Endless passes over the training set, each in a fresh seeded order; its state (order,
+    position) goes into the resume checkpoint with the generator's."""
+
+    def __init__(self, n, rng):
+        self.n, self.rng, self.order, self.pos, self.passes = n, rng, None, n, 0
+
+    def take(self, k):
+        out = []
+        while len(out) < k:
+            if self.pos >= self.n:
+                self.order, self.pos = self.rng.permutation(self.n), 0
+                self.passes += 1
+            t = min(k - len(out), self.n - self.pos)
+            out += list(self.order[self.pos:self.pos + t])
+            self.pos += t
+        return out
+
+    def state(self):
+        return {"order": None if self.order is None else self.order.tolist(), "pos": self.pos, "passes": self.passes}
+
+    def load(self, st):
+        self.order = None if st["order"] is None else np.array(st["order"])
+        self.pos, self.passes = st["pos"], st["passes"]
 
 
 @torch.no_grad()
@@ -184,11 +232,12 @@ def quick_eval(model, ds, nc, batch=8):
                 if m.any():
                     keep = nms(xyxy[m], score[m], 0.5)
                     preds += [(c, *xyxy[m][i].tolist()) for i in keep]
-            gt = ds.labels[j]
+            gt, ign = ds.labels[j], ds.ignores[j]
             used = np.zeros(len(gt), bool)
             if preds:
                 p = np.array(preds, np.float32)
                 ious = box_iou(p[:, 1:], gt[:, 1:5]) if len(gt) else np.zeros((len(p), 0))
+                on_ignore = box_iou(p[:, 1:], ign).max(1) >= 0.5 if len(ign) else np.zeros(len(p), bool)
                 for pi in range(len(p)):
                     best, bi = 0.0, -1
                     for gi in range(len(gt)):
@@ -197,7 +246,7 @@ def quick_eval(model, ds, nc, batch=8):
                     if best >= 0.5:
                         used[bi] = True
                         tp[int(p[pi, 0])] += 1
-                    else:
+                    elif not on_ignore[pi]:
                         fp[int(p[pi, 0])] += 1
             for gi in range(len(gt)):
                 if not used[gi]:
@@ -209,6 +258,18 @@ def quick_eval(model, ds, nc, batch=8):
     return res
 
 
+def validator(sim):
+    def ok(path):
+        r = subprocess.run([sim, "validate", path], capture_output=True, text=True)
+        return r.returncode == 0
+    return ok
+
+
+def phase(name, t0, c0, timings):
+    timings[name] = {"wall_s": round(time.time() - t0, 1), "cpu_s": round(time.process_time() - c0, 1)}
+    return time.time(), time.process_time()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sim", help="roadwork-sim executable used to render the data")
@@ -218,10 +279,14 @@ def main():
     ap.add_argument("--scenario-dir", default=os.path.join(ROOT, "scenarios"), help="the scenario suite")
     ap.add_argument("--holdout", default=",".join(HOLDOUT),
                     help="scenarios (names) never rendered for training: evaluation only")
-    ap.add_argument("--render-args", default="--speeds 30,50,80 --every 3 --seed 11 --size full --background-fraction 0.6",
+    ap.add_argument("--render-args", default="--speeds 30,50,80 --every 4 --seed 11 --size full --background-fraction 0.6",
                     help="arguments for render-dataset (training set), besides --scenarios")
-    ap.add_argument("--trap-render-args", default="--speeds 30,50,80 --every 4 --seed 11 --size full",
+    ap.add_argument("--trap-render-args", default="--speeds 30,50,80 --every 5 --seed 11 --size full",
                     help="arguments for render-dataset for the drives without roadwork (all background frames)")
+    ap.add_argument("--layouts", type=int, default=48, help="random training layouts (rwdet/layouts.py; 0: none)")
+    ap.add_argument("--layout-seed", type=int, default=7)
+    ap.add_argument("--layout-render-args", default="--speeds 40,70 --every 7 --seed 13 --size full --background-fraction 0.6",
+                    help="arguments for render-dataset of the random layouts")
     ap.add_argument("--calib-render-args", default="--speeds 50 --every 9 --seed 31 --size full --background-fraction 0.6",
                     help="render-dataset arguments of the score-calibration set (training scenarios, another seed)")
     ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --seed 31 --size full",
@@ -231,30 +296,33 @@ def main():
                     help="arguments for render-dataset (validation set: the held-out scenarios)")
     ap.add_argument("--out", default="models", help="where the exported model goes")
     ap.add_argument("--stem", default="roadwork_yolo")
-    ap.add_argument("--epochs", type=int, default=4)
+    ap.add_argument("--steps", type=int, default=STEPS, help="optimizer steps (the training budget)")
     ap.add_argument("--batch", type=int, default=16)
     ap.add_argument("--crop", default="320,192", help="train on W,H windows of the input-sized frames ('' = full frames)")
     ap.add_argument("--lr", type=float, default=2e-3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--imgsz", default="352,640", help="network input H,W")
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--max-minutes", type=float, default=0, help="stop early after this long (0: no limit)")
+    ap.add_argument("--eval-every", type=int, default=2000, help="quick validation every N steps (0: only at the end)")
+    ap.add_argument("--resume", action="store_true", help="continue from <work>/resume.pt (same data and arguments)")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N training images (smoke runs)")
     a = ap.parse_args()
 
-    t0 = time.time()
+    t0, c0 = time.time(), time.process_time()
+    tp, cp = t0, c0
+    timings = {}
     torch.manual_seed(a.seed)
     torch.set_num_threads(a.threads)
     rng = np.random.default_rng(a.seed)
     in_h, in_w = (int(v) for v in a.imgsz.split(","))
     os.makedirs(a.work, exist_ok=True)
+    holdout = set(filter(None, a.holdout.split(",")))
 
     if a.data:
         train_dirs = a.data
     else:
         if not a.sim:
             ap.error("give --sim (to render) or --data")
-        holdout = set(filter(None, a.holdout.split(",")))
         train_dirs = [os.path.join(a.work, "train"), os.path.join(a.work, "traps")]
         scen = suite(a.scenario_dir, holdout, False)
         render(a.sim, train_dirs[0], ["--scenarios"] + [f for f in scen if has_sites(f)] + a.render_args.split())
@@ -263,20 +331,31 @@ def main():
         traps = [f for f in scen if not has_sites(f)]
         if traps:
             render(a.sim, train_dirs[1], ["--scenarios"] + traps + a.trap_render_args.split())
+        else:
+            train_dirs = train_dirs[:1]
+        if a.layouts:
+            layout_dir = os.path.join(a.work, "layouts")
+            if not os.path.exists(os.path.join(a.work, "train_layouts", "dataset.yaml")):
+                files = write_layouts(layout_dir, a.layouts, a.layout_seed, validator(a.sim), log)
+            else:
+                files = sorted(os.path.join(layout_dir, f) for f in os.listdir(layout_dir) if f.endswith(".yaml"))
+            train_dirs.append(os.path.join(a.work, "train_layouts"))
+            render(a.sim, train_dirs[-1], ["--scenarios"] + files + a.layout_render_args.split())
     if a.val is not None:
         val_dirs = a.val
     elif a.sim:
-        holdout = set(filter(None, a.holdout.split(",")))
         val_dirs = [os.path.join(a.work, "val")]
         render(a.sim, val_dirs[0], ["--scenarios"] + suite(a.scenario_dir, holdout, True) + a.val_render_args.split())
     else:
         val_dirs = []
+    tp, cp = phase("render", tp, cp, timings)
 
     train = Dataset(train_dirs, in_w, in_h, log)
     if a.limit:
-        train.images, train.labels = train.images[: a.limit], train.labels[: a.limit]
+        train.keep(a.limit)
     val = Dataset(val_dirs, in_w, in_h, log) if val_dirs else None
     nc = len(CLASS_NAMES)
+    tp, cp = phase("load", tp, cp, timings)
 
     model = RoadworkYolo(nc=nc)
     log(f"model: {count_parameters(model)} parameters, input {in_w}x{in_h}")
@@ -289,53 +368,61 @@ def main():
     loss_fn = DetectionLoss(nc)
     crop_size = tuple(int(v) for v in a.crop.split(",")) if a.crop else None
     aug = Augmenter(rng)
-    steps_per_epoch = len(train) // a.batch
-    total = steps_per_epoch * a.epochs
+    sampler = Sampler(len(train), rng)
+    total = a.steps
     warmup = min(300, total // 10)
     step = 0
-    run, n_run, te = np.zeros(3), 0, time.time()
     history = []
-    stopped_early = False
-    for epoch in range(a.epochs):
-        model.train()
-        order = rng.permutation(len(train))
-        for x, targets in batches(train, order, a.batch, aug, crop_size, rng):
-            lr = a.lr * (step / warmup if step < warmup else 0.01 + 0.99 * 0.5 * (1 + math.cos(math.pi * (step - warmup) / max(1, total - warmup))))
-            for g in opt.param_groups:
-                g["lr"] = lr
-            loss, parts = loss_fn(model(x), targets)
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
-            opt.step()
-            ema.update(model)
-            run += parts.numpy()
-            n_run += 1
-            step += 1
-            if step % 50 == 0:
-                r = run / n_run
-                log(f"epoch {epoch + 1}/{a.epochs} step {step}/{total} lr {lr:.2e} box {r[0]:.3f} cls {r[1]:.3f} dfl {r[2]:.3f} "
-                    f"({a.batch * n_run / (time.time() - te):.1f} img/s)")
-                run[:] = 0
-                n_run = 0
-                te = time.time()
-            if a.max_minutes and time.time() - t0 > a.max_minutes * 60:
-                stopped_early = True
-                break
-        save_checkpoint(os.path.join(a.work, "last.pt"), ema.model, CLASS_NAMES, {"epoch": epoch + 1})
-        entry = {"epoch": epoch + 1, "minutes": (time.time() - t0) / 60}
-        if val is not None and (epoch + 1 == a.epochs or stopped_early or epoch == 0 or (epoch + 1) % 3 == 0):
-            entry["val"] = quick_eval(ema.model, val, nc)
-            log("val: " + ", ".join(f"{k} P {v['precision']:.3f} R {v['recall']:.3f}" for k, v in entry["val"].items()))
-        history.append(entry)
-        if stopped_early:
-            log("time limit reached, stopping")
-            break
+    resume_path = os.path.join(a.work, "resume.pt")
+    if a.resume and os.path.exists(resume_path):
+        st = torch.load(resume_path, map_location="cpu")
+        model.load_state_dict(st["model"])
+        ema.model.load_state_dict(st["ema"])
+        ema.updates = st["ema_updates"]
+        opt.load_state_dict(st["opt"])
+        rng.bit_generator.state = st["rng"]
+        sampler.load(st["sampler"])
+        step, history = st["step"], st["history"]
+        log(f"resumed at step {step}")
+    run, n_run, te, ce = np.zeros(3), 0, time.time(), time.process_time()
+    model.train()
+    while step < total:
+        x, targets = make_batch(train, sampler.take(a.batch), aug, crop_size, rng)
+        lr = a.lr * (step / warmup if step < warmup else 0.01 + 0.99 * 0.5 * (1 + math.cos(math.pi * (step - warmup) / max(1, total - warmup))))
+        for g in opt.param_groups:
+            g["lr"] = lr
+        loss, parts = loss_fn(model(x), targets)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
+        opt.step()
+        ema.update(model)
+        run += parts.numpy()
+        n_run += 1
+        step += 1
+        if step % 50 == 0:
+            r = run / n_run
+            log(f"step {step}/{total} pass {sampler.passes} lr {lr:.2e} box {r[0]:.3f} cls {r[1]:.3f} dfl {r[2]:.3f} "
+                f"({(time.time() - te) / n_run:.2f} s/step, {(time.process_time() - ce) / n_run:.2f} cpu-s/step)")
+            run[:] = 0
+            n_run = 0
+            te, ce = time.time(), time.process_time()
+        if val is not None and a.eval_every and step % a.eval_every == 0 and step < total:
+            res = quick_eval(ema.model, val, nc)
+            history.append({"step": step, "minutes": (time.time() - t0) / 60, "val": res})
+            log("val: " + ", ".join(f"{k} P {v['precision']:.3f} R {v['recall']:.3f}" for k, v in res.items()))
+            model.train()
+        if step % 500 == 0 or step == total:
+            torch.save({"model": model.state_dict(), "ema": ema.model.state_dict(), "ema_updates": ema.updates,
+                        "opt": opt.state_dict(), "rng": rng.bit_generator.state, "sampler": sampler.state(),
+                        "step": step, "history": history}, resume_path + ".tmp")
+            os.replace(resume_path + ".tmp", resume_path)
+            save_checkpoint(os.path.join(a.work, "last.pt"), ema.model, CLASS_NAMES, {"step": step})
+    tp, cp = phase("train", tp, cp, timings)
 
     recalibrate_bn(ema.model, train, rng)
     calibration = None
     if a.sim and not a.no_calibration:
-        holdout = set(filter(None, a.holdout.split(",")))
         scen = suite(a.scenario_dir, holdout, False)
         calib_dirs = [os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps")]
         render(a.sim, calib_dirs[0], ["--scenarios"] + [f for f in scen if has_sites(f)] + a.calib_render_args.split())
@@ -349,14 +436,16 @@ def main():
     if val is not None:
         history.append({"final_val": quick_eval(ema.model, val, nc)})
         log("final val: " + ", ".join(f"{k} P {v['precision']:.3f} R {v['recall']:.3f}" for k, v in history[-1]["final_val"].items()))
-    summary = {"seed": a.seed, "epochs": a.epochs, "steps": step, "batch": a.batch, "lr": a.lr,
+    tp, cp = phase("finish", tp, cp, timings)
+    summary = {"seed": a.seed, "steps": step, "batch": a.batch, "crop": a.crop, "lr": a.lr,
                "parameters": count_parameters(model), "train_dirs": train_dirs, "val_dirs": val_dirs,
-               "train_images": len(train), "minutes": (time.time() - t0) / 60, "stopped_early": stopped_early,
-               "history": history, "calibration": calibration, "files": written}
+               "train_images": len(train), "passes": sampler.passes, "minutes": (time.time() - t0) / 60,
+               "cpu_minutes": (time.process_time() - c0) / 60, "timings": timings,
+               "history": history, "calibration": calibration, "files": written, "args": vars(a)}
     with open(os.path.join(a.work, "training_summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     save_checkpoint(os.path.join(a.work, "final.pt"), ema.model, CLASS_NAMES)
-    log(f"done in {summary['minutes']:.1f} min: " + ", ".join(written.values()))
+    log(f"done in {summary['minutes']:.1f} min ({summary['cpu_minutes']:.1f} CPU min): " + ", ".join(written.values()))
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
 """Tests of the Python detector tools: the three decode forms agree, exports load in OpenCV, the
-Ultralytics converter cuts the right tensors, the loss and one training step behave."""
+Ultralytics converter cuts the right tensors, the loss and one training step behave, ignore
+regions reach the loss as "don't care", the random training layouts keep the ego lane open."""
+import json
 import os
 import sys
 import tempfile
@@ -14,11 +16,13 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "tools", "detector"))
 
 from convert_ultralytics import convert  # noqa: E402
-from rwdet.data import Augmenter, letterbox, letterbox_params  # noqa: E402
+from rwdet.data import Augmenter, Dataset, letterbox, letterbox_params  # noqa: E402
 from rwdet.decode import OpenCVDecoded, UltralyticsDecoded, decode_maps  # noqa: E402
 from rwdet.export import export_all  # noqa: E402
 from rwdet.loss import DetectionLoss, TaskAlignedAssigner, box_iou_pairwise  # noqa: E402
+from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.model import RoadworkYolo, count_parameters  # noqa: E402
+from train import Sampler  # noqa: E402
 
 torch.set_num_threads(1)
 
@@ -129,6 +133,85 @@ class Augment(unittest.TestCase):
         self.assertEqual(out[:, 0].tolist(), [3, 0])
         self.assertAlmostEqual(float(out[0, 1]), 640 - 110)
         self.assertTrue((out[:, 1:] >= 0).all() and (out[:, [1, 3]] <= 640).all())
+
+
+class IgnoreRegions(unittest.TestCase):
+    def test_anchors_in_an_ignore_box_get_no_class_loss_but_labels_keep_theirs(self):
+        torch.manual_seed(1)
+        maps = [torch.randn(1, 68, 24, 40), torch.randn(1, 68, 12, 20), torch.randn(1, 68, 6, 10)]
+        for m in maps:
+            m[:, 64:] = 3.0  # confident everywhere: every anchor pays background loss
+        loss_fn = DetectionLoss(4)
+        empty = torch.zeros(0, 5)
+        ignore = torch.tensor([[-1, 100.0, 40.0, 220.0, 150.0]])
+        label = torch.tensor([[0, 120.0, 60.0, 180.0, 120.0]])
+        _, bg = loss_fn(maps, [empty])
+        _, ign = loss_fn(maps, [ignore])
+        self.assertLess(ign[1].item(), 0.8 * bg[1].item())
+        self.assertEqual(ign[0].item(), 0.0)
+        _, both = loss_fn(maps, [torch.cat((label, ignore))])
+        _, alone = loss_fn(maps, [label])
+        self.assertGreater(both[0].item(), 0.0)
+        self.assertAlmostEqual(both[0].item(), alone[0].item(), places=5)  # the label's box loss is untouched
+        self.assertLess(both[1].item(), alone[1].item())
+
+    def test_dataset_reads_unlabelled_truth_as_ignore_boxes(self):
+        with tempfile.TemporaryDirectory() as d:
+            os.makedirs(os.path.join(d, "images"))
+            os.makedirs(os.path.join(d, "labels"))
+            cv2.imwrite(os.path.join(d, "images", "f1.jpg"), np.full((940, 1820, 3), 90, np.uint8))
+            with open(os.path.join(d, "labels", "f1.txt"), "w") as f:
+                f.write("2 0.5 0.5 0.01 0.05\n")
+            truth = [{"class_id": 2, "box": [900.9, 446.5, 919.1, 493.5]},      # the label
+                     {"class_id": 0, "box": [1200.0, 430.0, 1230.0, 460.0]},    # far barrier
+                     {"class_id": -1, "box": [100.0, 400.0, 300.0, 600.0]}]     # a wall
+            with open(os.path.join(d, "frames.jsonl"), "w") as f:
+                f.write(json.dumps({"name": "f1", "image_width": 1820, "image_height": 940, "truth": truth}) + "\n")
+            ds = Dataset([d], log=lambda *_: None)
+            self.assertEqual(len(ds.labels[0]), 1)
+            self.assertEqual(ds.ignores[0].shape, (1, 4))
+            sx, sy = 640 / 1820, 331 / 940  # the letterbox: 640x331 at y 10
+            np.testing.assert_allclose(ds.ignores[0][0], [1200 * sx, 430 * sy + 10, 1230 * sx, 460 * sy + 10], atol=0.01)
+            t = ds.targets(0)
+            self.assertEqual(t[:, 0].tolist(), [2, -1])
+            flipped = Augmenter(np.random.default_rng(0), flip=1.0, blur=0.0, erase=1.0, scale=(1, 1), translate=0)(
+                ds.images[0], t)[1]
+            self.assertIn(-1, flipped[:, 0].tolist())
+
+
+class Layouts(unittest.TestCase):
+    def test_layouts_are_deterministic_and_never_close_the_ego_lane(self):
+        import yaml
+        with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+            p1 = write_layouts(d1, 12, 5, log=lambda *_: None)
+            p2 = write_layouts(d2, 12, 5, log=lambda *_: None)
+            self.assertEqual([open(p).read() for p in p1], [open(p).read() for p in p2])
+            kinds = set()
+            for p in p1:
+                sc = yaml.safe_load(open(p))
+                main = sc["roads"][0]
+                nr, ego = main["lanes_right"], sc["route"]["lane"]
+                self.assertTrue(1 <= ego <= nr)
+                self.assertTrue(sc["sites"])
+                for site in sc["sites"]:
+                    kinds.add(site["generator"])
+                    if site["generator"] in ("lane_closure", "cone_closure"):
+                        k = site["lanes"]
+                        self.assertTrue(ego > k if site["side"] == "right" else ego <= nr - k, p)
+            self.assertIn("lane_closure", kinds)
+
+
+class Sampling(unittest.TestCase):
+    def test_each_pass_covers_the_set_once_and_resumes_where_it_stopped(self):
+        a = Sampler(10, np.random.default_rng(4))
+        first = a.take(7)
+        st, rs = a.state(), a.rng.bit_generator.state
+        rest = a.take(13)
+        self.assertEqual(sorted(first + rest[:3]), list(range(10)))
+        b = Sampler(10, np.random.default_rng(99))
+        b.load(st)
+        b.rng.bit_generator.state = rs
+        self.assertEqual(b.take(13), rest)
 
 
 if __name__ == "__main__":

@@ -7,9 +7,6 @@ score is the probability that the box is a true positive (same class, IoU >= 0.5
 the training scenarios at another seed. a and b are folded into the last 1x1 convolution of each
 class branch, so every export form carries them and nothing changes at inference.
 """
-import json
-import os
-
 import numpy as np
 import torch
 
@@ -23,19 +20,6 @@ def _iou(a, b):
     inter = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
     aa = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1]); ab = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
     return inter / (aa[:, None] + ab[None, :] - inter + 1e-9)
-
-
-def ignore_boxes(root, ds):
-    """Per image: roadwork objects of the full truth that carry no label (far, hidden, tiny)."""
-    index = os.path.join(root, "frames.jsonl")
-    out = {}
-    if not os.path.exists(index):
-        return out
-    with open(index) as f:
-        for line in f:
-            r = json.loads(line)
-            out[r["name"]] = r
-    return out
 
 
 def _nms(boxes, scores, iou):
@@ -57,8 +41,7 @@ def collect(model, roots, min_score=0.05, iou=0.5, input_wh=(640, 352), every=1)
     logits, hits = [], []
     for root in roots:
         ds = Dataset([root], *input_wh, log=lambda *_: None, every=every)
-        index = ignore_boxes(root, ds)
-        for img, lab, path in zip(ds.images, ds.labels, ds.names):
+        for img, lab, ign in zip(ds.images, ds.labels, ds.ignores):
             x = torch.from_numpy(np.ascontiguousarray(img[:, :, ::-1].transpose(2, 0, 1)))[None].float() / 255
             o = decode_maps(model(x), model.nc)[0].T.numpy()  # [A, 4 + nc]
             cls = o[:, 4:].argmax(1)
@@ -72,7 +55,6 @@ def collect(model, roots, min_score=0.05, iou=0.5, input_wh=(640, 352), every=1)
                 keep += list(idx[_nms(boxes[idx], score[idx], 0.5)])
             keep = np.array(sorted(keep, key=lambda k: -score[k]), int)
             boxes, cls, score = boxes[keep], cls[keep], score[keep]
-            ign = _ignore_for(index, path, img.shape, lab)
             used = np.zeros(len(lab), bool)
             gi = _iou(boxes, lab[:, 1:5]) if len(lab) and len(boxes) else np.zeros((len(boxes), 0))
             ii = _iou(boxes, ign) if len(ign) and len(boxes) else np.zeros((len(boxes), 0))
@@ -92,28 +74,6 @@ def collect(model, roots, min_score=0.05, iou=0.5, input_wh=(640, 352), every=1)
                 logits.append(np.log(s / (1 - s)))
                 hits.append(hit)
     return np.array(logits, np.float64), np.array(hits, np.float64)
-
-
-def _ignore_for(index, path, shape, lab):
-    name = os.path.splitext(os.path.basename(path))[0]
-    r = index.get(name)
-    if not r:
-        return np.zeros((0, 4), np.float32)
-    # truth boxes are in source pixels of truth_image_*; map like the letterbox of Dataset
-    from .data import letterbox_params
-    tw, th = r.get("truth_image_width", r["image_width"]), r.get("truth_image_height", r["image_height"])
-    _, new_w, new_h, px, py = letterbox_params(tw, th, shape[1], shape[0])
-    sx, sy = new_w / tw, new_h / th
-    out = []
-    for t in r.get("truth", []):
-        if t.get("class_id", -1) < 0:
-            continue
-        b = t["box"]
-        box = np.array([b[0] * sx + px, b[1] * sy + py, b[2] * sx + px, b[3] * sy + py], np.float32)
-        if len(lab) and _iou(box[None], lab[:, 1:5]).max() > 0.9:
-            continue
-        out.append(box)
-    return np.array(out, np.float32).reshape(-1, 4)
 
 
 def fit(logits, hits):

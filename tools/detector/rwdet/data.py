@@ -1,5 +1,12 @@
 """YOLO-format detection dataset (images/ + labels/, docs/formats.md), letterboxed to the network
-input once and kept in memory, with the training augmentations."""
+input once and kept in memory, with the training augmentations.
+
+Besides the labels, every image has "ignore" boxes: roadwork objects in view that carry no label
+(beyond 50 m, mostly hidden or cut off, tiny), from the set's frames.jsonl (render-dataset) or
+ignore/<name>.txt (synth.py). Evaluation counts a detection there as neither hit nor false
+positive; training treats them as "don't care" areas instead of background, so that a panel at
+52 m does not teach the network to suppress the same panel at 48 m."""
+import json
 import os
 
 import cv2
@@ -7,7 +14,7 @@ import numpy as np
 
 PAD_VALUE = 114
 # Mirroring an image mirrors a panel's stripe slant: pass-left becomes pass-right.
-FLIP_CLASS = {0: 0, 1: 1, 2: 3, 3: 2}
+FLIP_CLASS = {0: 0, 1: 1, 2: 3, 3: 2, -1: -1}
 
 
 def letterbox_params(src_w, src_h, dst_w, dst_h):
@@ -43,6 +50,47 @@ def read_yolo_labels(path, w, h):
     return np.array(rows, np.float32).reshape(-1, 5)
 
 
+def _iou(a, b):
+    x1 = np.maximum(a[:, None, 0], b[None, :, 0]); y1 = np.maximum(a[:, None, 1], b[None, :, 1])
+    x2 = np.minimum(a[:, None, 2], b[None, :, 2]); y2 = np.minimum(a[:, None, 3], b[None, :, 3])
+    inter = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
+    aa = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1]); ab = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
+    return inter / (aa[:, None] + ab[None, :] - inter + 1e-9)
+
+
+def read_truth_index(root):
+    """name -> frames.jsonl record (empty when the set has none)."""
+    path = os.path.join(root, "frames.jsonl")
+    out = {}
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                r = json.loads(line)
+                out[r["name"]] = r
+    return out
+
+
+def ignore_boxes(record, ignore_path, lab, w, h):
+    """[m, 4] boxes (source pixels of a w x h image) of the roadwork objects that carry no label.
+    A truth box matching a label (IoU > 0.9, as roadwork-eval-detector) is that label."""
+    out = []
+    if record:
+        tw = record.get("truth_image_width", record["image_width"])
+        th = record.get("truth_image_height", record["image_height"])
+        sx, sy = w / tw, h / th
+        for t in record.get("truth", []):
+            if t.get("class_id", -1) < 0:
+                continue
+            b = t["box"]
+            out.append((b[0] * sx, b[1] * sy, b[2] * sx, b[3] * sy))
+    elif ignore_path and os.path.exists(ignore_path):
+        out = [tuple(r[1:5]) for r in read_yolo_labels(ignore_path, w, h)]
+    boxes = np.array(out, np.float32).reshape(-1, 4)
+    if len(boxes) and len(lab):
+        boxes = boxes[_iou(boxes, lab[:, 1:5]).max(1) <= 0.9]
+    return boxes
+
+
 def list_images(root):
     img_dir = os.path.join(root, "images")
     names = sorted(n for n in os.listdir(img_dir) if n.lower().endswith((".jpg", ".jpeg", ".png")))
@@ -53,33 +101,53 @@ class Dataset:
     def __init__(self, roots, input_w=640, input_h=352, log=print, every=1):
         """every: keep every n-th image of each folder (quick subsets)."""
         self.input_w, self.input_h = input_w, input_h
-        self.images, self.labels, self.names = [], [], []
+        self.images, self.labels, self.ignores, self.names = [], [], [], []
         for root in roots:
+            index = read_truth_index(root)
             for img_path, lbl_path in list_images(root)[::every]:
                 img = cv2.imread(img_path, cv2.IMREAD_COLOR)
                 if img is None:
                     raise RuntimeError(f"cannot read {img_path}")
                 h, w = img.shape[:2]
                 lab = read_yolo_labels(lbl_path, w, h)
+                name = os.path.splitext(os.path.basename(img_path))[0]
+                ign = ignore_boxes(index.get(name), os.path.join(root, "ignore", name + ".txt"), lab, w, h)
                 lb, (sx, sy, px, py) = letterbox(img, input_w, input_h)
                 if len(lab):
                     lab[:, [1, 3]] = lab[:, [1, 3]] * sx + px
                     lab[:, [2, 4]] = lab[:, [2, 4]] * sy + py
+                if len(ign):
+                    ign[:, [0, 2]] = ign[:, [0, 2]] * sx + px
+                    ign[:, [1, 3]] = ign[:, [1, 3]] * sy + py
                 self.images.append(lb)
                 self.labels.append(lab)
+                self.ignores.append(ign)
                 self.names.append(img_path)
         n_bg = sum(1 for l in self.labels if len(l) == 0)
         log(f"dataset: {len(self.images)} images from {roots}, {n_bg} background "
             f"({100.0 * n_bg / max(1, len(self.images)):.0f}%), "
-            f"{sum(len(l) for l in self.labels)} objects")
+            f"{sum(len(l) for l in self.labels)} objects, {sum(len(i) for i in self.ignores)} ignore regions")
 
     def __len__(self):
         return len(self.images)
 
+    def keep(self, n):
+        """Only the first n images (smoke runs)."""
+        self.images, self.labels, self.ignores, self.names = (self.images[:n], self.labels[:n], self.ignores[:n],
+                                                              self.names[:n])
+
+    def targets(self, j):
+        """Labels with the ignore boxes appended as class -1 rows: [n, 5] (cls, x1, y1, x2, y2)."""
+        ign = self.ignores[j]
+        if not len(ign):
+            return self.labels[j]
+        return np.concatenate((self.labels[j], np.concatenate((np.full((len(ign), 1), -1, np.float32), ign), 1)))
+
 
 class Augmenter:
     """Brightness/hue/saturation, scale + translation, horizontal flip (with the panel class
-    swap), blur and random erasing. Boxes that lose most of their area are dropped."""
+    swap), blur and random erasing. Boxes that lose most of their area are dropped; ignore rows
+    (class -1) stay while any of them is left."""
 
     def __init__(self, rng, scale=(0.75, 1.5), translate=0.1, hsv=(0.015, 0.6, 0.4), flip=0.5,
                  blur=0.2, erase=0.3):
@@ -104,7 +172,7 @@ class Augmenter:
             lab[:, [2, 4]] = lab[:, [2, 4]].clip(0, h)
             area = (lab[:, 3] - lab[:, 1]) * (lab[:, 4] - lab[:, 2])
             keep = (area > 0.4 * area_scaled) & (lab[:, 3] - lab[:, 1] >= 1.5) & (lab[:, 4] - lab[:, 2] >= 2.5)
-            lab = lab[keep]
+            lab = lab[keep | ((lab[:, 0] < 0) & (area > 0))]
         if r.random() < self.flip:
             img = img[:, ::-1].copy()
             if len(lab):
@@ -144,5 +212,5 @@ class Augmenter:
         for row in lab:
             x1, y1, x2, y2 = (int(round(v)) for v in row[1:5])
             region = mask[max(0, y1):max(y1 + 1, y2), max(0, x1):max(x1 + 1, x2)]
-            keep.append(region.size == 0 or region.mean() < 0.5)
+            keep.append(row[0] < 0 or region.size == 0 or region.mean() < 0.5)
         return img, lab[np.array(keep, bool)] if len(lab) else lab

@@ -1,4 +1,8 @@
-"""YOLOv8-style loss: task-aligned assignment, BCE class loss, CIoU box loss and DFL loss."""
+"""YOLOv8-style loss: task-aligned assignment, BCE class loss, CIoU box loss and DFL loss.
+
+Targets may carry ignore rows (class -1): unlabelled roadwork objects (beyond 50 m, mostly hidden,
+tiny). Anchors inside one that no label claims get no class loss ("don't care"): neither a
+target nor background."""
 import math
 
 import torch
@@ -93,7 +97,8 @@ class DetectionLoss:
         self.bins = torch.arange(REG_MAX, dtype=torch.float32)
 
     def __call__(self, maps, targets):
-        """maps: list of [B, C, H, W]; targets: list (per image) of [n, 5] (cls, x1, y1, x2, y2 px)."""
+        """maps: list of [B, C, H, W]; targets: list (per image) of [n, 5] (cls, x1, y1, x2, y2 px),
+        class -1 for ignore regions."""
         b = maps[0].shape[0]
         anchors, strides = make_anchors([m.shape[2:] for m in maps])            # grid units
         flat = flatten_maps(maps)                                                # [b, a, c]
@@ -104,6 +109,8 @@ class DetectionLoss:
         pts = anchors.unsqueeze(0)
         pd_boxes = torch.cat((pts - dist[..., :2], pts + dist[..., 2:]), -1) * strides  # pixels
 
+        ignores = [t[t[:, 0] < 0, 1:5] if len(t) else t[:, 1:5] for t in targets]
+        targets = [t[t[:, 0] >= 0] if len(t) else t for t in targets]
         m = max((len(t) for t in targets), default=0)
         gt_labels = torch.zeros(b, m, dtype=torch.long)
         gt_boxes = torch.zeros(b, m, 4)
@@ -118,7 +125,9 @@ class DetectionLoss:
         t_boxes, t_scores, fg = self.assigner(cls_logits.detach().sigmoid(), pd_boxes.detach(),
                                               px_anchors, strides.squeeze(-1), gt_labels, gt_boxes, gt_mask)
         score_sum = max(t_scores.sum().item(), 1.0)
-        loss_cls = F.binary_cross_entropy_with_logits(cls_logits, t_scores, reduction="sum") / score_sum
+        bce = F.binary_cross_entropy_with_logits(cls_logits, t_scores, reduction="none")
+        dont_care = self.in_ignore(ignores, px_anchors, strides.squeeze(-1), b) & ~fg
+        loss_cls = (bce * (~dont_care).unsqueeze(-1)).sum() / score_sum
 
         loss_box = torch.zeros(())
         loss_dfl = torch.zeros(())
@@ -140,3 +149,16 @@ class DetectionLoss:
         g = self.gains
         total = (g[0] * loss_box + g[1] * loss_cls + g[2] * loss_dfl) * b
         return total, torch.stack((loss_box.detach(), loss_cls.detach(), loss_dfl.detach()))
+
+    @staticmethod
+    def in_ignore(ignores, anchors, strides, b):
+        """[b, a] anchors whose centre lies in an ignore box (widened to a stride, as the assigner's
+        centre test, so that far objects a few pixels wide cover their anchors)."""
+        out = torch.zeros(b, anchors.shape[0], dtype=torch.bool)
+        for i, ig in enumerate(ignores):
+            if not len(ig):
+                continue
+            c = (ig[:, :2] + ig[:, 2:]) / 2                                       # [m, 2]
+            half = torch.max(((ig[:, 2:] - ig[:, :2]) / 2).unsqueeze(1), strides.view(1, -1, 1) * 0.5)  # [m, a, 2]
+            out[i] = ((anchors.unsqueeze(0) - c.unsqueeze(1)).abs() < half).all(-1).any(0)
+        return out
