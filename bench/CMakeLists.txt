@@ -4,6 +4,8 @@ function(roadwork_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
   add_executable(bench_${name} ${ARG_SOURCES})
   target_link_libraries(bench_${name} PRIVATE benchmark::benchmark ${ARG_LIBRARIES})
+  # Shared fixtures of tests and benchmarks (e.g. the hand-computable level camera).
+  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(bench_${name} PRIVATE
     ROADWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ROADWORK_BINARY_DIR="${PROJECT_BINARY_DIR}")
 endfunction()

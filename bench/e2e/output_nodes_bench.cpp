@@ -8,18 +8,13 @@
 
 #include "annotate.h"
 #include "annotated_video_file.h"
+#include "level_camera.h"
 #include "summary_text.h"
 
 namespace {
 
 roadwork::CameraInfo camera() {
-  roadwork::CameraInfo c;
-  c.width = 1820;
-  c.height = 940;
-  c.fx = c.fy = 1580;
-  c.cx = 910;
-  c.cy = 470;
-  c.position = roadwork::Vec3(1.5, 0, 1.4);
+  roadwork::CameraInfo c = roadwork::test_support::level_camera();
   c.distortion = {-0.05, 0.01, 0, 0, 0};
   return c;
 }

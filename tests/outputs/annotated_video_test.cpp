@@ -8,23 +8,15 @@
 #include "annotated_video_file.h"
 #include "ground_projection.h"
 #include "test_dir.h"
+#include "level_camera.h"
 
 using outputs_test::TempDir;
 using roadwork::Vec2;
 using namespace roadwork::outputs;
 
-namespace {
+using roadwork::test_support::level_camera;
 
-roadwork::CameraInfo camera_info() {
-  roadwork::CameraInfo c;
-  c.width = 1820;
-  c.height = 940;
-  c.fx = c.fy = 1580;
-  c.cx = 910;
-  c.cy = 470;
-  c.position = roadwork::Vec3(1.5, 0.0, 1.4);
-  return c;
-}
+namespace {
 
 roadwork::Roadworks one_site(bool with_ghost) {
   roadwork::Roadworks r;
@@ -51,7 +43,7 @@ roadwork::Roadworks one_site(bool with_ghost) {
 }  // namespace
 
 TEST(GroundProjection, GroundPointLandsOnTheHandComputedPixel) {
-  const roadwork::CameraModel cam(camera_info());
+  const roadwork::CameraModel cam(level_camera());
   const GroundProjector proj(cam, roadwork::Pose2{});
   Vec2 px;
   // 20 m ahead on the ground: 18.5 m in front of the camera, 1.4 m below it.
@@ -66,7 +58,7 @@ TEST(GroundProjection, GroundPointLandsOnTheHandComputedPixel) {
 }
 
 TEST(GroundProjection, PolygonsAreClippedAtTheNearPlane) {
-  const roadwork::CameraModel cam(camera_info());
+  const roadwork::CameraModel cam(level_camera());
   const GroundProjector proj(cam, roadwork::Pose2{}, 0.5);
   // From 10 m behind to 30 m ahead: only the part in view survives, with finite pixels.
   const auto px = proj.polygon({{-10, -3}, {30, -3}, {30, 3}, {-10, 3}});
@@ -83,7 +75,7 @@ TEST(GroundProjection, PolygonsAreClippedAtTheNearPlane) {
 }
 
 TEST(Annotate, RoadworkAreaIsFilledWhereItProjects) {
-  const roadwork::CameraInfo info = camera_info();
+  const roadwork::CameraInfo info = level_camera();
   cv::Mat canvas(470, 910, CV_8UC3, cv::Scalar(60, 60, 60));  // scale 0.5
   const roadwork::Roadworks rws = one_site(false);
   roadwork::Odometry odom;
@@ -105,7 +97,7 @@ TEST(Annotate, RoadworkAreaIsFilledWhereItProjects) {
 }
 
 TEST(Annotate, GhostsAreDrawnDifferently) {
-  const roadwork::CameraInfo info = camera_info();
+  const roadwork::CameraInfo info = level_camera();
   cv::Mat plain(470, 910, CV_8UC3, cv::Scalar(60, 60, 60)), ghost = plain.clone();
   const roadwork::Roadworks without = one_site(false), with = one_site(true);
   FrameLayers layers;
@@ -201,7 +193,7 @@ TEST(AnnotatedVideo, NoFramesNoFile) {
 }
 
 TEST(Annotate, BoxesWithoutImageSizeAreTakenAsCameraPixels) {
-  const roadwork::CameraInfo info = camera_info();
+  const roadwork::CameraInfo info = level_camera();
   cv::Mat canvas(470, 910, CV_8UC3, cv::Scalar(60, 60, 60));
   roadwork::Detections d;  // image_width left 0
   roadwork::Detection det;

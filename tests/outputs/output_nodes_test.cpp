@@ -10,6 +10,7 @@
 #include <roadwork/testing.h>
 
 #include "test_dir.h"
+#include "level_camera.h"
 
 using nlohmann::json;
 using outputs_test::slurp;
@@ -18,6 +19,8 @@ using roadwork::from_seconds;
 using roadwork::Packet;
 using roadwork::Roadworks;
 using roadwork::testing::NodeRunner;
+
+using roadwork::test_support::level_camera;
 
 namespace {
 
@@ -147,17 +150,6 @@ TEST(OutputNodeSummary, OnlyChangesWhenNotEveryFrame) {
 
 namespace {
 
-roadwork::CameraInfo camera() {
-  roadwork::CameraInfo c;
-  c.width = 1820;
-  c.height = 940;
-  c.fx = c.fy = 1580;
-  c.cx = 910;
-  c.cy = 470;
-  c.position = roadwork::Vec3(1.5, 0, 1.4);
-  return c;
-}
-
 void push_lidar_frame(NodeRunner& r, double t, std::uint64_t site_id) {
   roadwork::Detections d;
   d.image_width = 1820;
@@ -186,7 +178,7 @@ TEST(OutputNodeAnnotatedVideo, VideoOpensAndHasAFramePerLidarScan) {
   TempDir dir;
   auto r = NodeRunner::from_type("output.annotated_video", {{"png_dir", "frames"}, {"png_every", "2"}});
   r.out_dir(dir.path());
-  r.push("INFO", 0, camera());
+  r.push("INFO", 0, level_camera());
   roadwork::Odometry odom;
   odom.speed = 13.9;
   r.push("ODOM", 0, odom);
@@ -217,7 +209,7 @@ TEST(OutputNodeAnnotatedVideo, WithoutCameraImagesDrawsOnABackgroundAtTheCameraS
   TempDir dir;
   auto r = NodeRunner::from_type("output.annotated_video", {{"scale", "0.25"}});
   r.out_dir(dir.path());
-  r.push("INFO", 0, camera());
+  r.push("INFO", 0, level_camera());
   for (int k = 0; k < 3; ++k) push_lidar_frame(r, 0.08 * (k + 1), 2);
   ASSERT_TRUE(r.run().is_ok());
   cv::VideoCapture cap(dir.file("annotated.avi"));
@@ -230,7 +222,7 @@ TEST(OutputNodeAnnotatedVideo, FramesBeforeTheFirstImageAreSkipped) {
   TempDir dir;
   auto r = NodeRunner::from_type("output.annotated_video");
   r.out_dir(dir.path());
-  r.push("INFO", 0, camera());
+  r.push("INFO", 0, level_camera());
   push_lidar_frame(r, 0.08, 1);
   push_lidar_frame(r, 0.16, 1);
   r.push("IMAGE", from_seconds(0.2), roadwork::Image{1820, 940, "bgr8", 1820 * 3,
@@ -246,7 +238,7 @@ TEST(OutputNodeAnnotatedVideo, BadImageIsAClearError) {
   TempDir dir;
   auto r = NodeRunner::from_type("output.annotated_video");
   r.out_dir(dir.path());
-  r.push("INFO", 0, camera());
+  r.push("INFO", 0, level_camera());
   r.push("IMAGE", from_seconds(0.01), roadwork::Image{1820, 940, "bgr8", 1820 * 3, std::vector<std::uint8_t>(100)});
   push_lidar_frame(r, 0.08, 1);
   const roadwork::Status st = r.run();
@@ -259,7 +251,7 @@ TEST(OutputNodeAnnotatedVideo, NoFileAndNoPngsWritesNothing) {
   TempDir dir;
   auto r = NodeRunner::from_type("output.annotated_video", {{"file", "\"\""}});
   r.out_dir(dir.path());
-  r.push("INFO", 0, camera());
+  r.push("INFO", 0, level_camera());
   push_lidar_frame(r, 0.08, 1);
   ASSERT_TRUE(r.run().is_ok());
   EXPECT_EQ(dir.listing(), "");

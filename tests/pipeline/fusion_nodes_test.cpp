@@ -4,6 +4,7 @@
 
 #include <roadwork/messages.h>
 #include <roadwork/testing.h>
+#include "level_camera.h"
 
 using roadwork::ContourBox;
 using roadwork::ContourBoxes;
@@ -12,18 +13,9 @@ using roadwork::Packet;
 using roadwork::Vec2;
 using roadwork::testing::NodeRunner;
 
-namespace {
+using roadwork::test_support::level_camera;
 
-roadwork::CameraInfo camera() {
-  roadwork::CameraInfo c;
-  c.width = 1820;
-  c.height = 940;
-  c.fx = c.fy = 1580.0;
-  c.cx = 910.0;
-  c.cy = 470.0;
-  c.position = roadwork::Vec3(1.5, 0.0, 1.4);
-  return c;
-}
+namespace {
 
 roadwork::Odometry odom(double x, double speed) {
   roadwork::Odometry o;
@@ -49,7 +41,7 @@ TEST(ProjectorNode, OnePacketPerScanStampedWithTheLidarTimeAndMotionCompensated)
   auto r = NodeRunner::from_type("projector.contour");
   // 10 m/s: odometry at 50 Hz, the image at 0.10 s, the scan at 0.16 s (the car moved 0.6 m).
   for (int i = 0; i <= 8; ++i) r.push("ODOM", from_seconds(0.02 * i), odom(0.2 * i, 10.0));
-  r.push("INFO", from_seconds(0.10), camera());
+  r.push("INFO", from_seconds(0.10), level_camera());
   r.push("OBJECTS", from_seconds(0.16), scan({{4, Vec2(20.0, 2.0)}, {5, Vec2(-10.0, 2.0)}}));
   ASSERT_TRUE(r.run().is_ok());
   const auto out = r.outputs_as<ContourBoxes>("CONTOURS");
@@ -70,7 +62,7 @@ TEST(ProjectorNode, OnePacketPerScanStampedWithTheLidarTimeAndMotionCompensated)
 TEST(ProjectorNode, WithoutMotionCompensationProjectsTheScanAsMeasured) {
   auto r = NodeRunner::from_type("projector.contour", {{"compensate_motion", "false"}, {"assumed_height", "1.0"}});
   for (int i = 0; i <= 8; ++i) r.push("ODOM", from_seconds(0.02 * i), odom(0.2 * i, 10.0));
-  r.push("INFO", from_seconds(0.10), camera());
+  r.push("INFO", from_seconds(0.10), level_camera());
   r.push("OBJECTS", from_seconds(0.16), scan({{4, Vec2(20.0, 2.0)}}));
   ASSERT_TRUE(r.run().is_ok());
   const auto out = r.outputs_as<ContourBoxes>("CONTOURS");
@@ -81,7 +73,7 @@ TEST(ProjectorNode, WithoutMotionCompensationProjectsTheScanAsMeasured) {
 
 TEST(ProjectorNode, RejectsACameraWithoutFocalLength) {
   auto r = NodeRunner::from_type("projector.contour");
-  roadwork::CameraInfo bad = camera();
+  roadwork::CameraInfo bad = level_camera();
   bad.fx = 0;
   r.push("INFO", from_seconds(0.1), bad);
   r.push("OBJECTS", from_seconds(0.2), scan({{1, Vec2(10, 0)}}));

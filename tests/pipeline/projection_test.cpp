@@ -6,26 +6,13 @@
 
 #include "contour_projection.h"
 #include "pose_history.h"
+#include "level_camera.h"
 
 namespace proj = roadwork::projection;
 using roadwork::Vec2;
 
-namespace {
-
-// Level camera 1.5 m ahead of the rear axle, 1.4 m high: a vehicle point (x, y, z) lands at
-// u = 910 - 1580 y / (x - 1.5), v = 470 + 1580 (1.4 - z) / (x - 1.5).
-roadwork::CameraInfo level_camera() {
-  roadwork::CameraInfo c;
-  c.width = 1820;
-  c.height = 940;
-  c.fx = c.fy = 1580.0;
-  c.cx = 910.0;
-  c.cy = 470.0;
-  c.position = roadwork::Vec3(1.5, 0.0, 1.4);
-  return c;
-}
-
-}  // namespace
+// The level camera of level_camera.h: u = 910 - 1580 y / (x - 1.5), v = 470 + 1580 (1.4 - z) / (x - 1.5).
+using roadwork::test_support::level_camera;
 
 TEST(ContourProjection, PanelContourMatchesHandComputedPixels) {
   proj::ContourProjector p(level_camera(), proj::ProjectionParams{});
