@@ -116,3 +116,7 @@ def main():
     hw = tuple(int(v) for v in a.imgsz.split(","))
     for k, v in export_all(model, a.out, a.stem, hw, ck["names"], a.ultralytics_style, not a.no_torchscript).items():
         print(f"{k}: {v}")
+
+
+if __name__ == "__main__":
+    main()
