@@ -198,6 +198,16 @@ TEST(GraphSuite, NoRoadworkOnTrapScenarios) {
   }
 }
 
+// At 100 km/h T(v) = 2: two detections in a row confirm an object, so the detector's false
+// positives on look-alike distractors are what decides. With the paper's false-positive rate
+// (the oracle's defaults) the traps stay empty.
+TEST(GraphSuite, NoRoadworkOnTrapScenariosAt100KmH) {
+  for (const char* sc : {"trap_red_white_posts", "trap_orange_bins"}) {
+    const Drive d = drive(kCurveAware, sc, {{"speed_kmh", "100"}});
+    EXPECT_TRUE(d.finished.empty()) << sc << ": " << d.finished.size() << " roadworks";
+  }
+}
+
 TEST(GraphSuite, ARepeatedRunGivesTheSameOutput) {
   const Drive a = drive(kPaper, "excavation_barriers");
   const Drive b = drive(kPaper, "excavation_barriers");

@@ -18,8 +18,9 @@ class OracleNode final : public Node {
     c.option_double("min_visible_fraction", 0.3).range(0, 1).describe("objects less visible than this are not reported");
     c.option_double("min_box_px", 4.0).range(0, 1000).describe("objects whose box is smaller (either side, px) are not reported");
     c.option_double("jitter_px", 2.0).range(0, 100).describe("SD of each box edge (px), scaled with box size (0.5x..2x)");
-    c.option_double("false_positive_rate", 0.02).range(0, 20).describe("mean number of random false boxes per frame");
-    c.option_double("distractor_fp_rate", 0.03).range(0, 1).describe("chance per visible distractor of being reported as roadwork");
+    c.option_double("false_positive_rate", 0.004).range(0, 20).describe("mean number of random false boxes per frame");
+    c.option_double("distractor_fp_rate", 0.005).range(0, 1).describe(
+        "chance per visible distractor and frame of being reported as roadwork (the paper: ~2 genuine false positives on its test set)");
     c.option_double("confusion_rate", 0.02).range(0, 1).describe("chance of a wrong class (panels: the other direction)");
     c.option_double("score_min", 0.76).range(0, 1).describe("lowest score of a true detection");
     c.option_double("score_max", 0.98).range(0, 1).describe("highest score of a true detection (near objects)");
