@@ -17,8 +17,8 @@ struct OracleConfig {
   double min_visible_fraction = 0.3;
   double min_box_px = 4.0;           // both sides, source pixels
   double jitter_px = 2.0;            // SD of each box edge, scaled by box size up to 2x
-  // The paper's final detector left two genuine false positives on its whole test set (some
-  // 500 images, 60 % background): a few per thousand frames, not per cent.
+  // The paper's final detector left two genuine false positives on its whole test set (a few
+  // hundred images, 60 % background): a few per thousand frames, not per cent.
   double false_positive_rate = 0.004;  // random boxes per frame (Poisson mean)
   double distractor_fp_rate = 0.005;   // chance per visible distractor and frame of being reported as roadwork
   double confusion_rate = 0.02;       // chance of a wrong class (panels: the other direction)
