@@ -19,6 +19,7 @@
 #include "contour_projection.h"
 #include "object_tracker.h"
 #include "roadwork_aggregator.h"
+#include "level_camera.h"
 
 namespace {
 
@@ -28,13 +29,9 @@ constexpr int kContours = 20;
 constexpr double kSpacing = 2.5;  // m between site objects: 20 of them fill the 50 m range
 constexpr int kNoisyScans = 32;
 
+// The rig's camera: the level test camera moved to the windscreen and pitched down.
 CameraInfo camera() {
-  CameraInfo c;
-  c.width = 1820;
-  c.height = 940;
-  c.fx = c.fy = 1580.0;
-  c.cx = 910.0;
-  c.cy = 470.0;
+  CameraInfo c = test_support::level_camera();
   c.position = Vec3(1.6, 0.0, 1.4);
   c.pitch = 0.03;
   return c;

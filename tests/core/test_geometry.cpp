@@ -5,6 +5,8 @@
 #include <roadwork/geo.h>
 #include <roadwork/geometry.h>
 
+#include "level_camera.h"
+
 using namespace roadwork;
 using namespace roadwork::geometry;
 
@@ -77,13 +79,7 @@ TEST(Geometry, ReferencePointsBreakTiesTheSameWay) {
 }
 
 TEST(CameraModel, ProjectsKnownPoints) {
-  CameraInfo info;
-  info.width = 1820;
-  info.height = 940;
-  info.fx = info.fy = 1580;
-  info.cx = 910;
-  info.cy = 470;
-  info.position = Vec3(1.5, 0, 1.4);
+  CameraInfo info = roadwork::test_support::level_camera();
   CameraModel cam(info);
   // Straight ahead at camera height: the principal point.
   auto px = cam.project(Vec3(21.5, 0, 1.4));
@@ -109,12 +105,7 @@ TEST(CameraModel, ProjectsKnownPoints) {
 }
 
 TEST(CameraModel, DistortionRoundTrip) {
-  CameraInfo info;
-  info.width = 1820;
-  info.height = 940;
-  info.fx = info.fy = 1580;
-  info.cx = 910;
-  info.cy = 470;
+  CameraInfo info = roadwork::test_support::level_camera();
   info.distortion = {-0.2, 0.05, 0.001, -0.001, 0.0};
   CameraModel cam(info);
   const Vec2 px(100, 80);
