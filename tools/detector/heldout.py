@@ -14,7 +14,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from train import HOLDOUT, ROOT, has_sites, render, suite  # noqa: E402
+from train import HOLDOUT, ROOT, render_split, suite  # noqa: E402
 
 SITES = "--speeds 50,80 --every 6 --seed 99 --size full --background-fraction 0.6"
 TRAPS = "--speeds 50,80 --every 8 --seed 99 --size full"
@@ -27,9 +27,8 @@ def main():
     ap.add_argument("--scenario-dir", default=os.path.join(ROOT, "scenarios"))
     a = ap.parse_args()
     for held_out, tag in ((True, "unseen"), (False, "seen")):
-        scen = suite(a.scenario_dir, set(HOLDOUT), held_out)
-        render(a.sim, os.path.join(a.out, "sites_" + tag), ["--scenarios"] + [f for f in scen if has_sites(f)] + SITES.split())
-        render(a.sim, os.path.join(a.out, "traps_" + tag), ["--scenarios"] + [f for f in scen if not has_sites(f)] + TRAPS.split())
+        render_split(a.sim, os.path.join(a.out, "sites_" + tag), os.path.join(a.out, "traps_" + tag),
+                     suite(a.scenario_dir, set(HOLDOUT), held_out), SITES, TRAPS)
 
 
 if __name__ == "__main__":

@@ -32,6 +32,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rwdet.boxes import box_iou, nms  # noqa: E402
 from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.data import Augmenter, Dataset  # noqa: E402
 from rwdet.decode import decode_maps  # noqa: E402
@@ -76,6 +77,19 @@ def render(sim, out, args):
     cmd = [sim, "render-dataset", "--out", out] + args
     log("rendering: " + " ".join(cmd))
     subprocess.run(cmd, check=True)
+
+
+def render_split(sim, sites_dir, traps_dir, scenarios, site_args, trap_args):
+    """Renders the scenarios with sites into sites_dir and those without into traps_dir, with their
+    own arguments: render-dataset sizes the background share per drive from its labelled frames,
+    which would keep none of a drive without roadwork. Returns the folders rendered."""
+    dirs = [sites_dir]
+    render(sim, sites_dir, ["--scenarios"] + [f for f in scenarios if has_sites(f)] + site_args.split())
+    traps = [f for f in scenarios if not has_sites(f)]
+    if traps:
+        render(sim, traps_dir, ["--scenarios"] + traps + trap_args.split())
+        dirs.append(traps_dir)
+    return dirs
 
 
 class EMA:
@@ -184,32 +198,6 @@ def recalibrate_bn(model, ds, rng, frames=128, batch=8):
     log(f"batch-norm statistics recomputed on {len(idx)} full frames")
 
 
-def nms(boxes, scores, iou):
-    order = scores.argsort(descending=True)
-    keep = []
-    while order.numel():
-        i = order[0]
-        keep.append(int(i))
-        if order.numel() == 1:
-            break
-        b = boxes[order[1:]]
-        xx1 = torch.max(boxes[i, 0], b[:, 0]); yy1 = torch.max(boxes[i, 1], b[:, 1])
-        xx2 = torch.min(boxes[i, 2], b[:, 2]); yy2 = torch.min(boxes[i, 3], b[:, 3])
-        inter = (xx2 - xx1).clamp(min=0) * (yy2 - yy1).clamp(min=0)
-        a1 = (boxes[i, 2] - boxes[i, 0]) * (boxes[i, 3] - boxes[i, 1])
-        a2 = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
-        order = order[1:][inter / (a1 + a2 - inter + 1e-9) <= iou]
-    return keep
-
-
-def box_iou(a, b):
-    x1 = np.maximum(a[:, None, 0], b[None, :, 0]); y1 = np.maximum(a[:, None, 1], b[None, :, 1])
-    x2 = np.minimum(a[:, None, 2], b[None, :, 2]); y2 = np.minimum(a[:, None, 3], b[None, :, 3])
-    inter = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
-    aa = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1]); ab = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
-    return inter / (aa[:, None] + ab[None, :] - inter + 1e-9)
-
-
 @torch.no_grad()
 def quick_eval(model, ds, nc, batch=8):
     """Per-class precision/recall at the class thresholds, IoU 0.5 (a training-time indicator;
@@ -225,7 +213,8 @@ def quick_eval(model, ds, nc, batch=8):
             score, cls = o[:, 4:].max(1)
             thr = torch.tensor(THRESHOLDS[:nc])[cls]
             o, score, cls = o[score > thr], score[score > thr], cls[score > thr]
-            xyxy = torch.cat((o[:, :2] - o[:, 2:4] / 2, o[:, :2] + o[:, 2:4] / 2), 1)
+            xyxy = torch.cat((o[:, :2] - o[:, 2:4] / 2, o[:, :2] + o[:, 2:4] / 2), 1).numpy()
+            score, cls = score.numpy(), cls.numpy()
             preds = []
             for c in range(nc):
                 m = cls == c
@@ -323,16 +312,8 @@ def main():
     else:
         if not a.sim:
             ap.error("give --sim (to render) or --data")
-        train_dirs = [os.path.join(a.work, "train"), os.path.join(a.work, "traps")]
-        scen = suite(a.scenario_dir, holdout, False)
-        render(a.sim, train_dirs[0], ["--scenarios"] + [f for f in scen if has_sites(f)] + a.render_args.split())
-        # Drives without roadwork: render-dataset sizes the background share per drive from its
-        # labelled frames, which would keep none of these, so they are rendered on their own.
-        traps = [f for f in scen if not has_sites(f)]
-        if traps:
-            render(a.sim, train_dirs[1], ["--scenarios"] + traps + a.trap_render_args.split())
-        else:
-            train_dirs = train_dirs[:1]
+        train_dirs = render_split(a.sim, os.path.join(a.work, "train"), os.path.join(a.work, "traps"),
+                                  suite(a.scenario_dir, holdout, False), a.render_args, a.trap_render_args)
         if a.layouts:
             layout_dir = os.path.join(a.work, "layouts")
             if not os.path.exists(os.path.join(a.work, "train_layouts", "dataset.yaml")):
@@ -423,14 +404,8 @@ def main():
     recalibrate_bn(ema.model, train, rng)
     calibration = None
     if a.sim and not a.no_calibration:
-        scen = suite(a.scenario_dir, holdout, False)
-        calib_dirs = [os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps")]
-        render(a.sim, calib_dirs[0], ["--scenarios"] + [f for f in scen if has_sites(f)] + a.calib_render_args.split())
-        traps = [f for f in scen if not has_sites(f)]
-        if traps:
-            render(a.sim, calib_dirs[1], ["--scenarios"] + traps + a.calib_trap_render_args.split())
-        else:
-            calib_dirs = calib_dirs[:1]
+        calib_dirs = render_split(a.sim, os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps"),
+                                  suite(a.scenario_dir, holdout, False), a.calib_render_args, a.calib_trap_render_args)
         _, calibration = calibrate(ema.model, calib_dirs, log)
     written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES)
     if val is not None:

@@ -10,28 +10,9 @@ class branch, so every export form carries them and nothing changes at inference
 import numpy as np
 import torch
 
+from .boxes import box_iou, nms
 from .data import Dataset
 from .decode import decode_maps
-
-
-def _iou(a, b):
-    x1 = np.maximum(a[:, None, 0], b[None, :, 0]); y1 = np.maximum(a[:, None, 1], b[None, :, 1])
-    x2 = np.minimum(a[:, None, 2], b[None, :, 2]); y2 = np.minimum(a[:, None, 3], b[None, :, 3])
-    inter = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
-    aa = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1]); ab = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
-    return inter / (aa[:, None] + ab[None, :] - inter + 1e-9)
-
-
-def _nms(boxes, scores, iou):
-    order = np.argsort(-scores)
-    keep = []
-    while len(order):
-        i = order[0]
-        keep.append(i)
-        if len(order) == 1:
-            break
-        order = order[1:][_iou(boxes[i:i + 1], boxes[order[1:]])[0] <= iou]
-    return keep
 
 
 @torch.no_grad()
@@ -52,12 +33,12 @@ def collect(model, roots, min_score=0.05, iou=0.5, input_wh=(640, 352), every=1)
             keep = []
             for c in np.unique(cls):
                 idx = np.nonzero(cls == c)[0]
-                keep += list(idx[_nms(boxes[idx], score[idx], 0.5)])
+                keep += list(idx[nms(boxes[idx], score[idx], 0.5)])
             keep = np.array(sorted(keep, key=lambda k: -score[k]), int)
             boxes, cls, score = boxes[keep], cls[keep], score[keep]
             used = np.zeros(len(lab), bool)
-            gi = _iou(boxes, lab[:, 1:5]) if len(lab) and len(boxes) else np.zeros((len(boxes), 0))
-            ii = _iou(boxes, ign) if len(ign) and len(boxes) else np.zeros((len(boxes), 0))
+            gi = box_iou(boxes, lab[:, 1:5]) if len(lab) and len(boxes) else np.zeros((len(boxes), 0))
+            ii = box_iou(boxes, ign) if len(ign) and len(boxes) else np.zeros((len(boxes), 0))
             for k in range(len(boxes)):
                 best, bj = iou, -1
                 for j in range(len(lab)):

@@ -12,6 +12,8 @@ import os
 import cv2
 import numpy as np
 
+from .boxes import box_iou
+
 PAD_VALUE = 114
 # Mirroring an image mirrors a panel's stripe slant: pass-left becomes pass-right.
 FLIP_CLASS = {0: 0, 1: 1, 2: 3, 3: 2, -1: -1}
@@ -50,14 +52,6 @@ def read_yolo_labels(path, w, h):
     return np.array(rows, np.float32).reshape(-1, 5)
 
 
-def _iou(a, b):
-    x1 = np.maximum(a[:, None, 0], b[None, :, 0]); y1 = np.maximum(a[:, None, 1], b[None, :, 1])
-    x2 = np.minimum(a[:, None, 2], b[None, :, 2]); y2 = np.minimum(a[:, None, 3], b[None, :, 3])
-    inter = np.clip(x2 - x1, 0, None) * np.clip(y2 - y1, 0, None)
-    aa = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1]); ab = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
-    return inter / (aa[:, None] + ab[None, :] - inter + 1e-9)
-
-
 def read_truth_index(root):
     """name -> frames.jsonl record (empty when the set has none)."""
     path = os.path.join(root, "frames.jsonl")
@@ -87,7 +81,7 @@ def ignore_boxes(record, ignore_path, lab, w, h):
         out = [tuple(r[1:5]) for r in read_yolo_labels(ignore_path, w, h)]
     boxes = np.array(out, np.float32).reshape(-1, 4)
     if len(boxes) and len(lab):
-        boxes = boxes[_iou(boxes, lab[:, 1:5]).max(1) <= 0.9]
+        boxes = boxes[box_iou(boxes, lab[:, 1:5]).max(1) <= 0.9]
     return boxes
 
 
