@@ -1,6 +1,10 @@
 // SDK helpers: boxes, polylines, polygons, site measures, camera model, geo frames.
 #include <gtest/gtest.h>
 
+#include <random>
+#include <utility>
+#include <vector>
+
 #include <roadwork/camera_model.h>
 #include <roadwork/geo.h>
 #include <roadwork/geometry.h>
@@ -72,10 +76,90 @@ TEST(Geometry, ReferencePointsBreakTiesTheSameWay) {
   EXPECT_TRUE(r.start.isApprox(Vec2(10, -2)));
   EXPECT_TRUE(r.end.isApprox(Vec2(16, -2)));
   EXPECT_TRUE(r.far_corner.isApprox(Vec2(10, -5))) << "equal depth: the front corner wins";
-  Vec2 p, h;
+  Vec2 p(0, 0), h(0, 0);
   ASSERT_TRUE(driving_frame({Vec2(0, 0), Vec2(20, 0), Vec2(40, 0)}, pts, &p, &h));
   EXPECT_TRUE(p.isApprox(Vec2(13, 0)));
   EXPECT_TRUE(h.isApprox(Vec2(1, 0)));
+}
+
+namespace {
+
+// A barrier row along a bend of radius `radius`, right of the driven line y = 0 (driving +x):
+// the road-facing face on the circle through (0, -2) bulging towards the road, the back face
+// 0.4 m further out, sampled every `spacing` metres from arc length `phase` on.
+Polyline bend_row(double radius, double spacing, double phase) {
+  Polyline pts;
+  const double half = 0.4 * radius;  // arc length either side of the apex
+  for (double a = -half + phase; a <= half; a += spacing) {
+    const double phi = a / radius;
+    pts.emplace_back(radius * std::sin(phi), radius * std::cos(phi) - radius - 2.0);
+    pts.emplace_back((radius - 0.4) * std::sin(phi), (radius - 0.4) * std::cos(phi) - radius - 2.0);
+  }
+  return pts;
+}
+
+}  // namespace
+
+TEST(Geometry, FarCornerOfABendDoesNotDependOnTheSampling) {
+  // On a smooth arc the deepest point has no corner to sit on: the best sample is wherever the
+  // samples happen to be. The reference point must not move with the sampling, so that truth
+  // (footprint corners every few metres) and detection (contour points) agree.
+  const double radius = 120.0;
+  const Vec2 centre(0, -radius - 2.0);
+  double max_vertex_error = 0.0;
+  for (const auto& [spacing, phase] : std::vector<std::pair<double, double>>{{2.9, 0.0}, {2.9, 1.6}, {0.7, 0.3}, {4.1, 2.2}}) {
+    const Polyline pts = bend_row(radius, spacing, phase);
+    const ReferencePoints r = reference_points(pts, Vec2(0, 0), Vec2(1, 0));
+    // depth(start->end) - 0.1 s is the linear function g . p on the road side of the chord: its
+    // maximum over the circle is where the outward normal is g.
+    const Vec2 u = (r.end - r.start).normalized();
+    const Vec2 g = (Vec2(-u.y(), u.x()) - 0.1 * Vec2(1, 0)).normalized();
+    const Vec2 expected = centre + radius * g;
+    EXPECT_NEAR((r.far_corner - expected).norm(), 0.0, 0.05) << "spacing " << spacing << " phase " << phase;
+    double best = -1e9;
+    Vec2 vertex(0, 0);
+    for (const auto& p : pts)
+      if (g.dot(p) > best) { best = g.dot(p); vertex = p; }
+    max_vertex_error = std::max(max_vertex_error, (vertex - expected).norm());
+  }
+  EXPECT_GT(max_vertex_error, 0.5) << "the best sample alone is metres off: the case is a real one";
+}
+
+TEST(Geometry, FarCornerOfANoisyRowStaysAtItsCorner) {
+  // A straight 30 m row 0.4 m deep seen through 3 cm noise: its hull has many nearly straight
+  // vertices, but the far corner is the sharp front one, not a point fitted along the face.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.03);
+  Polyline pts;
+  for (double x = 10; x <= 40; x += 0.25) {
+    pts.emplace_back(x + noise(rng), -2.0 + noise(rng));
+    pts.emplace_back(x + noise(rng), -2.4 + noise(rng));
+  }
+  for (double y = -2.0; y >= -2.4; y -= 0.1) {
+    pts.emplace_back(10 + noise(rng), y + noise(rng));
+    pts.emplace_back(40 + noise(rng), y + noise(rng));
+  }
+  const ReferencePoints r = reference_points(pts, Vec2(25, 0), Vec2(1, 0));
+  EXPECT_LT((r.far_corner - Vec2(10, -2.4)).norm(), 0.2);
+  EXPECT_LT((r.start - Vec2(10, -2.0)).norm(), 0.2);
+  EXPECT_LT((r.end - Vec2(40, -2.0)).norm(), 0.2);
+}
+
+TEST(Geometry, FarCornerWhereATaperMeetsARowIsTheCorner) {
+  // A 12 m taper from the kerb line out to a row 2.4 m off it (an 11 degree corner), then 60 m
+  // of row, sampled coarsely (element corners) and densely (contour points): the corner is a
+  // corner, not a curve to be fitted, however finely the straight runs are sampled.
+  std::mt19937 rng(3);
+  for (const auto& [step, sd] : std::vector<std::pair<double, double>>{{2.0, 0.0}, {0.25, 0.0}, {0.25, 0.03}}) {
+    std::normal_distribution<double> noise(0.0, sd > 0 ? sd : 1e-12);
+    auto add = [&](Polyline* pts, double x, double y) { pts->emplace_back(x + noise(rng), y + noise(rng)); };
+    Polyline pts;
+    for (double x = 0; x <= 12 + 1e-9; x += step) add(&pts, x, -2.0 - 2.4 * x / 12);
+    for (double x = 12 + step; x <= 72 + 1e-9; x += step) add(&pts, x, -4.4);
+    for (double x = 0; x <= 72 + 1e-9; x += step) add(&pts, x, -2.0);
+    const ReferencePoints r = reference_points(pts, Vec2(36, 0), Vec2(1, 0));
+    EXPECT_LT((r.far_corner - Vec2(12, -4.4)).norm(), sd > 0 ? 0.3 : 1e-6) << "step " << step << " noise " << sd;
+  }
 }
 
 TEST(CameraModel, ProjectsKnownPoints) {

@@ -2,6 +2,7 @@
 # by the tests and benchmarks): a static library, no plugin of its own.
 add_library(roadwork_aggregation_core STATIC
   object_points.cpp
+  coverage.cpp
   driven_path.cpp
   grouping.cpp
   roadwork_aggregator.cpp

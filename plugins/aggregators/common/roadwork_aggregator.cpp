@@ -35,6 +35,7 @@ AggregatorStats RoadworkAggregator::stats() const {
   s.aliases = alias_.size();
   s.retired = retired_.size();
   s.trail_points = path_.points().size();
+  s.fused = fused_;
   return s;
 }
 
@@ -74,6 +75,7 @@ std::uint32_t RoadworkAggregator::resolve(const TrackedObject& o, Timestamp t) {
   }
   const std::uint32_t key = next_key_++;
   ObjectState st{key, {o.lidar_id}, o.class_id, ObjectPoints(params_.points)};
+  st.seen = Coverage(params_.coverage_cell);
   st.first_seen = o.first_seen > 0 ? std::min(o.first_seen, t) : t;
   alias_[o.lidar_id] = key;
   objects_.emplace(key, std::move(st));
@@ -123,6 +125,87 @@ Vec2 RoadworkAggregator::later_point(const ObjectState& st) const {
     if (key > best_key) { best_key = key; best = p; }
   }
   return best;
+}
+
+void RoadworkAggregator::fuse(std::uint32_t survivor, std::uint32_t other) {
+  ObjectState& s = objects_.at(survivor);
+  ObjectState& o = objects_.at(other);
+  for (std::uint32_t id : o.ecu_ids) {
+    s.ecu_ids.push_back(id);
+    alias_[id] = survivor;
+  }
+  s.points.absorb(o.points);
+  s.seen.absorb(o.seen);
+  s.first_seen = std::min(s.first_seen, o.first_seen);
+  s.last_seen = std::max(s.last_seen, o.last_seen);
+  s.confirmed = s.confirmed || o.confirmed;
+  if (s.class_id < 0) s.class_id = o.class_id;
+  if (o.site != 0) {
+    Site& from = sites_.at(o.site);
+    const bool member = std::find(from.members.begin(), from.members.end(), other) != from.members.end();
+    from.members.erase(std::remove(from.members.begin(), from.members.end(), other), from.members.end());
+    from.absorbed.erase(std::remove(from.absorbed.begin(), from.absorbed.end(), other), from.absorbed.end());
+    from.dirty = true;
+    if (s.site == 0) {
+      s.site = o.site;
+      s.absorbed = !member;
+      (member ? from.members : from.absorbed).push_back(survivor);
+      sort_members(from);
+    } else if (s.site != o.site) {
+      Site& into = sites_.at(s.site);
+      if (member && s.absorbed) {
+        // The piece measured its site; the survivor now does so in the merged site.
+        into.absorbed.erase(std::remove(into.absorbed.begin(), into.absorbed.end(), survivor), into.absorbed.end());
+        into.members.push_back(survivor);
+        s.absorbed = false;
+      }
+      merge_into(into, from);
+      sort_members(into);
+      sites_.erase(from.id);
+    } else if (member && s.absorbed) {
+      from.absorbed.erase(std::remove(from.absorbed.begin(), from.absorbed.end(), survivor), from.absorbed.end());
+      from.members.push_back(survivor);
+      s.absorbed = false;
+      sort_members(from);
+    }
+    membership_changed_ = true;
+  }
+  objects_.erase(other);
+  fused_into_[other] = survivor;
+  ++fused_;
+}
+
+void RoadworkAggregator::fuse_pieces() {
+  // Each object seen now against the known objects near it: fused when its contour of this firing
+  // lies on the other's cells, or the other's points on its cells.
+  std::sort(observed_.begin(), observed_.end());
+  for (const auto& [key, contour] : observed_) {
+    auto kit = objects_.find(key);
+    if (kit == objects_.end()) continue;  // fused already
+    const Box kb = kit->second.seen.bounds();
+    if (!kb.valid() && kit->second.seen.empty()) continue;
+    const double r = params_.fuse_radius;
+    std::uint32_t partner = 0;
+    for (const auto& [j, other] : objects_) {
+      if (j == key || other.seen.empty()) continue;
+      const ObjectState& k = kit->second;
+      if (k.class_id >= 0 && other.class_id >= 0 && k.class_id != other.class_id) continue;
+      const Box& jb = other.seen.bounds();
+      if (kb.x0 > jb.x1 + r || jb.x0 > kb.x1 + r || kb.y0 > jb.y1 + r || jb.y0 > kb.y1 + r) continue;
+      if (other.seen.share_covered(*contour, r) > params_.fuse_overlap ||
+          k.seen.share_covered(other.points.points(), r, false) > params_.fuse_overlap) {
+        partner = j;
+        break;
+      }
+    }
+    if (partner == 0) continue;
+    // The object already measuring a site survives; between equals, the older one.
+    const ObjectState& a = objects_.at(key);
+    const ObjectState& b = objects_.at(partner);
+    const bool a_first = (a.site != 0) != (b.site != 0) ? a.site != 0 : key < partner;
+    if (a_first) fuse(key, partner);
+    else fuse(partner, key);
+  }
 }
 
 // ------------------------------------------------------------------ sites
@@ -428,6 +511,8 @@ void RoadworkAggregator::update(Timestamp t, const TrackedObjects& tracked, cons
     return tracked.objects[a].lidar_id < tracked.objects[b].lidar_id;
   });
   pending_.clear();
+  observed_.clear();
+  fused_into_.clear();
   for (size_t i : order_) {
     const TrackedObject& o = tracked.objects[i];
     if (o.contour_world.empty()) continue;
@@ -440,20 +525,28 @@ void RoadworkAggregator::update(Timestamp t, const TrackedObjects& tracked, cons
     ObjectState& st = objects_.at(key);
     const bool fresh = st.points.empty();
     st.points.add(o.contour_world);
+    st.seen.add(o.contour_world);
     st.last_seen = t;
     if (o.class_id >= 0) st.class_id = o.class_id;
     st.confirmed = st.confirmed || o.confirmed;
     place(st, !fresh);
+    observed_.emplace_back(key, &o.contour_world);
     if (st.site != 0) {
       Site& site = sites_.at(st.site);
       site.dirty = true;
       if (o.detected_now) site.last_activity_odo = odo;
-    } else if (st.confirmed &&
-               std::find(pending_.begin(), pending_.end(), key) == pending_.end()) {
-      pending_.push_back(key);
     }
   }
+  if (params_.fuse_pieces) fuse_pieces();
+  for (const auto& [observed, contour] : observed_) {
+    std::uint32_t key = observed;
+    for (auto f = fused_into_.find(key); f != fused_into_.end(); f = fused_into_.find(key)) key = f->second;
+    auto it = objects_.find(key);
+    if (it == objects_.end()) continue;
+    if (it->second.site == 0 && it->second.confirmed) pending_.push_back(key);
+  }
   std::sort(pending_.begin(), pending_.end());
+  pending_.erase(std::unique(pending_.begin(), pending_.end()), pending_.end());
   for (std::uint32_t key : pending_) assign(key);
   for (auto& [id, site] : sites_)
     if (site.dirty) sort_members(site);

@@ -20,6 +20,7 @@
 
 #include <roadwork/messages.h>
 
+#include "coverage.h"
 #include "driven_path.h"
 #include "grouping.h"
 #include "object_points.h"
@@ -40,6 +41,14 @@ struct AggregatorParams {
   double extended_length = 3.0;     // m: objects longer than this count as extended
   double duplicate_radius = 0.3;    // m; a new id whose points lie on an object's points ...
   double duplicate_overlap = 0.5;   // ... in more than this share is that object again
+  // Pieces of one physical object under several ECU ids (the ECU reports a long row at speed in
+  // pieces whose ids come and go): an object whose observed contour lies on the cells another of
+  // the same class was seen on, within fuse_radius for more than fuse_overlap of it, is fused
+  // into it. Off: every ECU id is an object of its own, as in the paper.
+  bool fuse_pieces = true;
+  double fuse_radius = 0.3;         // m
+  double fuse_overlap = 0.5;
+  double coverage_cell = 0.25;      // m, grid of the cells an object was seen on
   double ghost_max_distance = 12.0; // m beyond the site's last object a ghost may reach
   double view_half_angle_deg = 30.0;  // camera's horizontal half field of view, for ghosts
   bool remove_contained = true;
@@ -56,6 +65,7 @@ struct AggregatorStats {
   size_t aliases = 0;
   size_t retired = 0;
   size_t trail_points = 0;
+  size_t fused = 0;  // objects fused into another so far
 };
 
 class RoadworkAggregator {
@@ -78,6 +88,7 @@ class RoadworkAggregator {
     std::vector<std::uint32_t> ecu_ids;
     int class_id = -1;
     ObjectPoints points;
+    Coverage seen = Coverage();
     Timestamp first_seen = 0;
     Timestamp last_seen = 0;
     bool confirmed = false;
@@ -101,6 +112,8 @@ class RoadworkAggregator {
   };
 
   std::uint32_t resolve(const TrackedObject& o, Timestamp t);
+  void fuse_pieces();
+  void fuse(std::uint32_t survivor, std::uint32_t other);
   std::uint32_t find_duplicate(const Polyline& contour) const;
   void place(ObjectState& st, bool alongside_only);
   void assign(std::uint32_t key);
@@ -130,7 +143,10 @@ class RoadworkAggregator {
   GeoOrigin origin_;
   Timestamp last_t_ = 0;
   bool membership_changed_ = false;
+  size_t fused_ = 0;
   std::vector<std::uint32_t> pending_;
+  std::vector<std::pair<std::uint32_t, const Polyline*>> observed_;  // this firing: key, contour
+  std::unordered_map<std::uint32_t, std::uint32_t> fused_into_;      // this firing: key -> survivor
   std::vector<size_t> order_;
 };
 

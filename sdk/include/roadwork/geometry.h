@@ -244,11 +244,121 @@ inline SiteMeasure measure_site(const Polyline& pts) {
 //   start = argmin  s + kLateralWeight * |d|      (first point, nearest the road)
 //   end   = argmax  s - kLateralWeight * |d|      (last point, nearest the road)
 //   far   = argmax  depth(start->end axis) - kFrontWeight * s   (deepest, the front one on ties)
+// The far corner is sought on the convex hull (where a maximum over the points lies). A sharp
+// hull corner is taken as it is. On a smooth stretch (a barrier row along a bend) the maximum of
+// depth has no corner to sit on: the best vertex is wherever the points happen to be sampled, a
+// few metres apart and differently for truth and detection, so there the peak of a parabola
+// fitted to the hull vertices near the top is taken instead (detail::refine_smooth_maximum).
 struct ReferencePoints {
   Vec2 start{0, 0};
   Vec2 end{0, 0};
   Vec2 far_corner{0, 0};
 };
+
+namespace detail {
+
+// Turn at b of the path a -> b -> c, radians in [0, pi] (0: straight on).
+inline double turn_angle(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const Vec2 u = b - a, v = c - b;
+  if (u.squaredNorm() <= 0 || v.squaredNorm() <= 0) return 0.0;
+  return std::abs(std::atan2(cross(u, v), u.dot(v)));
+}
+
+// Least squares y ~ c0 f0(x) + c1 f1(x) + c2 f2(x) over the samples; false when singular.
+// `rss` receives the residual sum of squares.
+template <class Basis>
+bool least_squares3(const std::vector<double>& xs, const std::vector<double>& ys, Basis basis, double c[3],
+                    double* rss) {
+  double m[3][4] = {{0}};
+  for (size_t i = 0; i < xs.size(); ++i) {
+    double f[3];
+    basis(xs[i], f);
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) m[r][k] += f[r] * f[k];
+      m[r][3] += f[r] * ys[i];
+    }
+  }
+  for (int col = 0; col < 3; ++col) {  // Gauss-Jordan with partial pivoting
+    int piv = col;
+    for (int r = col + 1; r < 3; ++r)
+      if (std::abs(m[r][col]) > std::abs(m[piv][col])) piv = r;
+    if (std::abs(m[piv][col]) < 1e-12) return false;
+    for (int k = 0; k < 4; ++k) std::swap(m[col][k], m[piv][k]);
+    for (int r = 0; r < 3; ++r) {
+      if (r == col) continue;
+      const double q = m[r][col] / m[col][col];
+      for (int k = col; k < 4; ++k) m[r][k] -= q * m[col][k];
+    }
+  }
+  for (int r = 0; r < 3; ++r) c[r] = m[r][3] / m[r][r];
+  *rss = 0.0;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    double f[3];
+    basis(xs[i], f);
+    const double e = c[0] * f[0] + c[1] * f[1] + c[2] * f[2] - ys[i];
+    *rss += e * e;
+  }
+  return true;
+}
+
+// Maximum of the linear function value(p) = g . p (|g| = 1) over the convex polygon `hull`
+// (counter-clockwise), whose best vertex is hull[k]. The hull vertices within kCapDepth of the
+// top (the walk stops at a sharp corner) are described two ways, as a value(t) over t, the
+// coordinate across g: a parabola (a curve) and two straight runs meeting at one of them (a
+// corner: a taper meeting a row, at however mild an angle). Only where the parabola fits clearly
+// better is the top a curve's, and then its peak is taken, kept between hull[k]'s neighbours and
+// on the fitted curve. Otherwise, and at a sharp vertex or with too few vertices, hull[k].
+inline Vec2 refine_smooth_maximum(const Polyline& hull, size_t k, const Vec2& g) {
+  constexpr double kSharpTurn = 30.0 * 3.14159265358979323846 / 180.0;  // a corner at a glance
+  constexpr double kCapDepth = 1.0;     // m below the top: a cap of about +-15 m on a 120 m radius
+  constexpr int kMinSideVertices = 3;   // smooth vertices needed either side of the top
+  constexpr double kCurveWins = 0.25;   // the parabola's residual must be below this share of the corner's
+  const size_t n = hull.size();
+  if (n < 5) return hull[k];
+  auto at = [&](size_t i) -> const Vec2& { return hull[i % n]; };
+  if (turn_angle(at(k + n - 1), at(k), at(k + 1)) >= kSharpTurn) return hull[k];
+  const Vec2 e(-g.y(), g.x());
+  const double top = g.dot(hull[k]);
+  std::vector<size_t> cap{k};
+  for (int dir : {1, -1}) {
+    int smooth = 0;  // vertices of this side that are not the corner ending the curve
+    for (size_t step = 1; step < n / 2; ++step) {
+      const size_t i = dir > 0 ? (k + step) % n : (k + n - step) % n;
+      if (g.dot(hull[i]) < top - kCapDepth) break;
+      cap.push_back(i);
+      if (turn_angle(at(i + n - 1), at(i), at(i + 1)) >= kSharpTurn) break;  // the curve ends here
+      ++smooth;
+    }
+    if (smooth < kMinSideVertices) return hull[k];  // too few samples to tell a curve from a corner
+  }
+  const double t0 = e.dot(hull[k]);
+  std::vector<double> ts, vs;
+  for (size_t i : cap) {
+    ts.push_back(e.dot(hull[i]) - t0);
+    vs.push_back(g.dot(hull[i]) - top);
+  }
+  double curve[3], curve_rss = 0.0;
+  if (!least_squares3(ts, vs, [](double t, double* f) { f[0] = t * t; f[1] = t; f[2] = 1.0; }, curve, &curve_rss))
+    return hull[k];
+  if (curve[0] >= 0) return hull[k];
+  double corner_rss = std::numeric_limits<double>::infinity();
+  for (double knot : ts) {
+    double c[3], rss = 0.0;
+    const auto runs = [knot](double t, double* f) {
+      f[0] = std::min(t - knot, 0.0);
+      f[1] = std::max(t - knot, 0.0);
+      f[2] = 1.0;
+    };
+    if (least_squares3(ts, vs, runs, c, &rss)) corner_rss = std::min(corner_rss, rss);
+  }
+  if (!(curve_rss < kCurveWins * corner_rss)) return hull[k];
+  const double a = curve[0], b = curve[1], c0 = curve[2];
+  const double tp = e.dot(at(k + n - 1)) - t0, tn = e.dot(at(k + 1)) - t0;
+  const double t_star = std::clamp(-b / (2 * a), std::min(tp, tn), std::max(tp, tn));
+  return hull[k] + e * t_star + g * (a * t_star * t_star + b * t_star + c0);
+}
+
+}  // namespace detail
 
 inline ReferencePoints reference_points(const Polyline& pts, const Vec2& path_point, const Vec2& heading) {
   constexpr double kLateralWeight = 0.5;
@@ -269,11 +379,20 @@ inline ReferencePoints reference_points(const Polyline& pts, const Vec2& path_po
   r.far_corner = r.end;
   if (len <= 1e-9) return r;
   const Vec2 u = axis / len;
-  double best_far = -std::numeric_limits<double>::infinity();
-  for (const auto& p : pts) {
-    const double depth = std::abs(cross(u, p - r.start));
-    const double s = (p - path_point).dot(h);
-    if (depth - kFrontWeight * s > best_far) { best_far = depth - kFrontWeight * s; r.far_corner = p; }
+  auto far_score = [&](const Vec2& p) {
+    return std::abs(cross(u, p - r.start)) - kFrontWeight * (p - path_point).dot(h);
+  };
+  const Polyline hull = convex_hull(pts);
+  const Polyline& candidates = hull.size() >= 3 ? hull : pts;
+  size_t best = 0;
+  for (size_t i = 1; i < candidates.size(); ++i)
+    if (far_score(candidates[i]) > far_score(candidates[best])) best = i;
+  r.far_corner = candidates[best];
+  if (hull.size() >= 3) {
+    // On the best vertex's side of the axis the score is the linear function g . p + const.
+    const double side = cross(u, hull[best] - r.start) >= 0 ? 1.0 : -1.0;
+    const Vec2 g = side * Vec2(-u.y(), u.x()) - kFrontWeight * h;
+    r.far_corner = detail::refine_smooth_maximum(hull, best, g.normalized());
   }
   return r;
 }
