@@ -307,6 +307,74 @@ TEST(Aggregator, AReappearingObjectWithANewIdIsNotCountedTwice) {
   EXPECT_EQ(drv.run.finished[0].class_counts[roadwork::kPanelPassLeft], 2);
 }
 
+TEST(Coverage, MarksTheCellsAContourPassesThrough) {
+  agg::Coverage c(0.25);
+  EXPECT_TRUE(c.empty());
+  EXPECT_EQ(c.share_covered({Vec2(0, 0)}, 0.3), 0.0);
+  // Two points 10 m apart: the segment between them is seen surface too.
+  c.add({Vec2(0, 0), Vec2(10, 0)});
+  EXPECT_GE(c.size(), 40u);
+  EXPECT_DOUBLE_EQ(c.share_covered({Vec2(2, 0.1), Vec2(8, -0.1)}, 0.3), 1.0);
+  EXPECT_DOUBLE_EQ(c.share_covered({Vec2(2, 2), Vec2(8, 2)}, 0.3), 0.0) << "2 m beside it";
+  // Half of this contour lies on the seen cells.
+  EXPECT_NEAR(c.share_covered({Vec2(5, 0), Vec2(15, 0)}, 0.3), 0.5, 0.06);
+  agg::Coverage other(0.25);
+  other.add({Vec2(5, 0), Vec2(15, 0)});
+  EXPECT_NEAR(other.share_on(c, 0.3), 0.5, 0.06);
+  other.absorb(c);
+  EXPECT_DOUBLE_EQ(other.share_covered({Vec2(0, 0), Vec2(15, 0)}, 0.3), 1.0);
+  // Memory bound: nothing new is marked beyond max_cells.
+  agg::Coverage small(0.25, 10);
+  small.add({Vec2(0, 0), Vec2(100, 0)});
+  EXPECT_EQ(small.size(), 10u);
+}
+
+TEST(Aggregator, PiecesOfOneRowUnderSeveralIdsAreOneObject) {
+  // The ECU reports a 50 m barrier row as two overlapping pieces under ids 1 and 2 (at speed its
+  // ids come and go). Fused, they are one 50 m object of one roadwork; without fusion each piece
+  // makes a 40 m roadwork of its own, lying on the other (the fragments seen at 100 km/h).
+  {
+    SyntheticDrive d;
+    d.add(barrier(1, 100, 140, -3));
+    d.add(barrier(2, 110, 150, -3));
+    Driver drv = Driver::paper();
+    drv.drive(d, 300.0);
+    drv.end();
+    ASSERT_EQ(drv.run.finished.size(), 1u);
+    EXPECT_EQ(drv.run.finished[0].objects.size(), 1u);
+    EXPECT_NEAR(drv.run.finished[0].length_m, 50.0, 0.1);
+    EXPECT_EQ(drv.engine.stats().fused, 1u);
+  }
+  {
+    SyntheticDrive d;
+    d.add(barrier(1, 100, 140, -3));
+    d.add(barrier(2, 110, 150, -3));
+    agg::AggregatorParams p;
+    p.fuse_pieces = false;
+    Driver drv = Driver::paper(p);
+    drv.drive(d, 300.0);
+    drv.end();
+    ASSERT_EQ(drv.run.finished.size(), 2u);
+    for (const Roadwork& r : drv.run.finished) EXPECT_NEAR(r.length_m, 40.0, 0.1);
+    EXPECT_EQ(drv.engine.stats().fused, 0u);
+  }
+}
+
+TEST(Aggregator, PiecesOfDifferentClassesOrPlacesStayApart) {
+  // A panel standing on a barrier row's cells is not a piece of it; nor is a row 2 m beside it.
+  SyntheticDrive d;
+  d.add(barrier(1, 100, 140, -3));
+  d.add(panel(2, 125, -3));
+  d.add(barrier(3, 100, 140, -5));
+  Driver drv = Driver::paper();
+  drv.drive(d, 300.0);
+  drv.end();
+  EXPECT_EQ(drv.engine.stats().fused, 0u);
+  size_t objects = 0;
+  for (const Roadwork& r : drv.run.finished) objects += ids(r).size();
+  EXPECT_EQ(objects, 3u);
+}
+
 TEST(Aggregator, RepeatedObservationsAverageOutContourNoise) {
   SyntheticDrive d(roadwork::testdrive::straight_route, 0.10, 7);
   d.add(panel(1, 100, -3));

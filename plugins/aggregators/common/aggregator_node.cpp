@@ -44,6 +44,15 @@ void aggregator_contract(Contract& c) {
       "a new ECU id whose points lie within this of a known object's points ... (m)");
   c.option_double("duplicate_overlap", 0.5).range(0.0, 1.0).describe(
       "... in more than this share is that object again, not a new one");
+  c.option_bool("fuse_pieces", true).describe(
+      "fuse the pieces the ECU reports one long object in (ids that come and go at speed): an object "
+      "whose contour lies on the cells another of its class was seen on is that object; false: one "
+      "object per ECU id, as in the paper");
+  c.option_double("fuse_radius", 0.3).range(0.01, 5.0).describe(
+      "a piece's contour lies on another object's cells when within this of them (m) ...");
+  c.option_double("fuse_overlap", 0.5).range(0.0, 1.0).describe("... for more than this share of it");
+  c.option_double("coverage_cell", 0.25).range(0.05, 5.0).describe(
+      "grid size of the cells an object's contours were seen on (m)");
   c.option_double("ghost_max_distance", 12.0).range(0.0, 1000.0).describe(
       "ghost objects continue a site at most this far beyond its last object (m)");
   c.option_double("view_half_angle_deg", 30.0).range(1.0, 89.0).describe(
@@ -82,6 +91,10 @@ Status read_aggregator_params(const Options& o, AggregatorParams* p) {
   p->points.max_points = static_cast<int>(o.get_int("max_points_per_object"));
   p->duplicate_radius = o.get_double("duplicate_radius");
   p->duplicate_overlap = o.get_double("duplicate_overlap");
+  p->fuse_pieces = o.get_bool("fuse_pieces");
+  p->fuse_radius = o.get_double("fuse_radius");
+  p->fuse_overlap = o.get_double("fuse_overlap");
+  p->coverage_cell = o.get_double("coverage_cell");
   p->ghost_max_distance = o.get_double("ghost_max_distance");
   p->view_half_angle_deg = o.get_double("view_half_angle_deg");
   p->remove_contained = o.get_bool("remove_contained");
