@@ -208,6 +208,23 @@ TEST(GraphSuite, NoRoadworkOnTrapScenariosAt100KmH) {
   }
 }
 
+// The cases that failed away from the scenarios' own speeds, each for its own reason: the far
+// corner of a smooth arc (30 km/h), a first panel matched too rarely for T(v) = 3 within the hit
+// window (80 km/h), a sidewalk row the ECU reports in pieces under changing ids (100 km/h), a
+// cone taper's corner (100 km/h).
+TEST(GraphSuite, HardCasesAtOtherSpeedsAreFoundWholeAndLocalized) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"curve_barrier_closure", "30"}, {"excavation_barriers", "80"}, {"sidewalk_excavation", "100"},
+      {"cone_temporary", "100"}};
+  for (const auto& [sc, kmh] : cases) {
+    const Score s = score(sc, drive(kCurveAware, sc, {{"speed_kmh", kmh}}));
+    EXPECT_EQ(s.found, s.truth) << sc << " at " << kmh << " km/h";
+    EXPECT_EQ(s.false_sites, 0) << sc << " at " << kmh << " km/h";
+    EXPECT_EQ(s.fragments, 0) << sc << " at " << kmh << " km/h";
+    for (const auto& e : s.errors) EXPECT_LE(e.error, 0.5) << sc << " at " << kmh << " km/h: " << e.site << " " << e.point;
+  }
+}
+
 TEST(GraphSuite, ARepeatedRunGivesTheSameOutput) {
   const Drive a = drive(kPaper, "excavation_barriers");
   const Drive b = drive(kPaper, "excavation_barriers");

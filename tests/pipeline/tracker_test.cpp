@@ -140,8 +140,8 @@ TEST(ObjectTracker, IgnoresMatchesBeyondRangeAndForgetsVanishedIds) {
 
 TEST(ObjectTracker, AnObjectTheCnnOnlySometimesReportsIsNotConfirmed) {
   // Matched in one frame of ten, in view in all: after 100 frames 10 detections, above T = 5,
-  // but never 5 within 17 frames (T / 0.3).
-  for (double ratio : {0.3, 0.0}) {
+  // but never 5 within 25 frames (T / 0.2).
+  for (double ratio : {0.2, 0.0}) {
     tr::TrackerParams p;
     p.min_hit_ratio = ratio;
     tr::ObjectTracker tracker(p);

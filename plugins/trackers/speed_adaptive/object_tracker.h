@@ -36,7 +36,7 @@ struct TrackerParams {
   // which the object was in view and in range (at most 64). A real object is detected in most
   // frames once visible; a distractor the CNN mistakes now and then would otherwise collect T(v)
   // detections over a long approach. 0 gives the paper's plain count.
-  double min_hit_ratio = 0.3;
+  double min_hit_ratio = 0.2;
 };
 
 class ObjectTracker {

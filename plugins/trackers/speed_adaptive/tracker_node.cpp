@@ -30,7 +30,7 @@ class SpeedAdaptiveTracker : public roadwork::Node {
         "below this speed (m/s) the upper clamp applies instead of T(v)");
     c.option_double("max_distance", 50.0).range(0.0, 1000.0).describe(
         "matches of objects farther than this (m) are not counted");
-    c.option_double("min_hit_ratio", 0.3).range(0.0, 1.0).describe(
+    c.option_double("min_hit_ratio", 0.2).range(0.0, 1.0).describe(
         "confirmation needs the T(v) detections within the last T(v)/min_hit_ratio frames in view "
         "(rejects distractors the CNN mistakes now and then); 0: the paper's plain count");
     c.option_double("forget_after_s", 1.0).range(0.0, 3600.0).describe(
