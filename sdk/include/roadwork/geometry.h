@@ -311,7 +311,7 @@ bool least_squares3(const std::vector<double>& xs, const std::vector<double>& ys
 inline Vec2 refine_smooth_maximum(const Polyline& hull, size_t k, const Vec2& g) {
   constexpr double kSharpTurn = 30.0 * 3.14159265358979323846 / 180.0;  // a corner at a glance
   constexpr double kCapDepth = 1.0;     // m below the top: a cap of about +-15 m on a 120 m radius
-  constexpr int kMinSideVertices = 3;   // smooth vertices needed either side of the top
+  constexpr int kMinSideVertices = 2;   // smooth vertices needed either side of the top
   constexpr double kCurveWins = 0.25;   // the parabola's residual must be below this share of the corner's
   const size_t n = hull.size();
   if (n < 5) return hull[k];
