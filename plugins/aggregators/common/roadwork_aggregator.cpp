@@ -182,16 +182,16 @@ void RoadworkAggregator::fuse_pieces() {
   for (const auto& [key, contour] : observed_) {
     auto kit = objects_.find(key);
     if (kit == objects_.end()) continue;  // fused already
-    const Box kb = kit->second.seen.bounds();
-    if (!kb.valid() && kit->second.seen.empty()) continue;
+    const ObjectState& k = kit->second;
+    if (k.seen.empty()) continue;
     const double r = params_.fuse_radius;
+    const Box& kb = k.seen.bounds();
+    const Box reach{kb.x0 - r, kb.y0 - r, kb.x1 + r, kb.y1 + r};
     std::uint32_t partner = 0;
     for (const auto& [j, other] : objects_) {
       if (j == key || other.seen.empty()) continue;
-      const ObjectState& k = kit->second;
       if (k.class_id >= 0 && other.class_id >= 0 && k.class_id != other.class_id) continue;
-      const Box& jb = other.seen.bounds();
-      if (kb.x0 > jb.x1 + r || jb.x0 > kb.x1 + r || kb.y0 > jb.y1 + r || jb.y0 > kb.y1 + r) continue;
+      if (!boxes_touch(reach, other.seen.bounds())) continue;
       if (other.seen.share_covered(*contour, r) > params_.fuse_overlap ||
           k.seen.share_covered(other.points.points(), r, false) > params_.fuse_overlap) {
         partner = j;

@@ -6,6 +6,8 @@
 #include <limits>
 #include <vector>
 
+#include <Eigen/QR>
+
 #include "roadwork/messages.h"
 
 namespace roadwork::geometry {
@@ -264,40 +266,22 @@ inline double turn_angle(const Vec2& a, const Vec2& b, const Vec2& c) {
   return std::abs(std::atan2(cross(u, v), u.dot(v)));
 }
 
-// Least squares y ~ c0 f0(x) + c1 f1(x) + c2 f2(x) over the samples; false when singular.
-// `rss` receives the residual sum of squares.
+// Least squares y ~ c0 f0(x) + c1 f1(x) + c2 f2(x) over the samples (`basis` writes f0..f2);
+// false when the basis is rank-deficient on them. `rss` receives the residual sum of squares.
 template <class Basis>
-bool least_squares3(const std::vector<double>& xs, const std::vector<double>& ys, Basis basis, double c[3],
+bool least_squares3(const std::vector<double>& xs, const std::vector<double>& ys, Basis basis, Eigen::Vector3d* c,
                     double* rss) {
-  double m[3][4] = {{0}};
+  Eigen::Matrix<double, Eigen::Dynamic, 3> a(static_cast<Eigen::Index>(xs.size()), 3);
+  const Eigen::Map<const Eigen::VectorXd> y(ys.data(), static_cast<Eigen::Index>(ys.size()));
   for (size_t i = 0; i < xs.size(); ++i) {
     double f[3];
     basis(xs[i], f);
-    for (int r = 0; r < 3; ++r) {
-      for (int k = 0; k < 3; ++k) m[r][k] += f[r] * f[k];
-      m[r][3] += f[r] * ys[i];
-    }
+    a.row(static_cast<Eigen::Index>(i)) << f[0], f[1], f[2];
   }
-  for (int col = 0; col < 3; ++col) {  // Gauss-Jordan with partial pivoting
-    int piv = col;
-    for (int r = col + 1; r < 3; ++r)
-      if (std::abs(m[r][col]) > std::abs(m[piv][col])) piv = r;
-    if (std::abs(m[piv][col]) < 1e-12) return false;
-    for (int k = 0; k < 4; ++k) std::swap(m[col][k], m[piv][k]);
-    for (int r = 0; r < 3; ++r) {
-      if (r == col) continue;
-      const double q = m[r][col] / m[col][col];
-      for (int k = col; k < 4; ++k) m[r][k] -= q * m[col][k];
-    }
-  }
-  for (int r = 0; r < 3; ++r) c[r] = m[r][3] / m[r][r];
-  *rss = 0.0;
-  for (size_t i = 0; i < xs.size(); ++i) {
-    double f[3];
-    basis(xs[i], f);
-    const double e = c[0] * f[0] + c[1] * f[1] + c[2] * f[2] - ys[i];
-    *rss += e * e;
-  }
+  const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 3>> qr(a);
+  if (qr.rank() < 3) return false;
+  *c = qr.solve(y);
+  *rss = (a * *c - y).squaredNorm();
   return true;
 }
 
@@ -337,19 +321,21 @@ inline Vec2 refine_smooth_maximum(const Polyline& hull, size_t k, const Vec2& g)
     ts.push_back(e.dot(hull[i]) - t0);
     vs.push_back(g.dot(hull[i]) - top);
   }
-  double curve[3], curve_rss = 0.0;
-  if (!least_squares3(ts, vs, [](double t, double* f) { f[0] = t * t; f[1] = t; f[2] = 1.0; }, curve, &curve_rss))
+  Eigen::Vector3d curve;
+  double curve_rss = 0.0;
+  if (!least_squares3(ts, vs, [](double t, double* f) { f[0] = t * t; f[1] = t; f[2] = 1.0; }, &curve, &curve_rss))
     return hull[k];
   if (curve[0] >= 0) return hull[k];
   double corner_rss = std::numeric_limits<double>::infinity();
   for (double knot : ts) {
-    double c[3], rss = 0.0;
+    Eigen::Vector3d c;
+    double rss = 0.0;
     const auto runs = [knot](double t, double* f) {
       f[0] = std::min(t - knot, 0.0);
       f[1] = std::max(t - knot, 0.0);
       f[2] = 1.0;
     };
-    if (least_squares3(ts, vs, runs, c, &rss)) corner_rss = std::min(corner_rss, rss);
+    if (least_squares3(ts, vs, runs, &c, &rss)) corner_rss = std::min(corner_rss, rss);
   }
   if (!(curve_rss < kCurveWins * corner_rss)) return hull[k];
   const double a = curve[0], b = curve[1], c0 = curve[2];
