@@ -32,9 +32,9 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from rwdet.boxes import box_iou, nms  # noqa: E402
+from rwdet.boxes import MATCH_IOU, box_iou, nms  # noqa: E402
 from rwdet.calibrate import calibrate  # noqa: E402
-from rwdet.data import Augmenter, Dataset  # noqa: E402
+from rwdet.data import DISTRACTOR, Augmenter, Dataset  # noqa: E402
 from rwdet.decode import decode_maps  # noqa: E402
 from rwdet.export import export_all, save_checkpoint  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
@@ -111,16 +111,26 @@ class EMA:
                 v.copy_(msd[k])
 
 
-def crop(img, lab, size, rng, object_bias=0.7):
-    """A size=(w, h) window of the network-input-sized image, centred on a random object most of
-    the time: objects keep their pixel scale while a step costs a fraction of a full frame."""
+def crop(img, lab, size, rng, object_bias=0.7, distractor_share=0.25):
+    """A size=(w, h) window of the network-input-sized image, centred on something most of the
+    time: objects keep their pixel scale while a step costs a fraction of a full frame. The
+    centre is a random labelled object or, distractor_share of the time (always in a background
+    frame), a random point of a look-alike distractor (rows of class -2): red cars and red/white
+    posts are what false positives are made of, and a random window seldom holds one."""
     cw, ch = size
     h, w = img.shape[:2]
     objects = lab[lab[:, 0] >= 0] if len(lab) else lab
-    if len(objects) and rng.random() < object_bias:
-        o = objects[int(rng.integers(len(objects)))]
-        cx = (o[1] + o[3]) / 2 + rng.uniform(-0.4, 0.4) * cw
-        cy = (o[2] + o[4]) / 2 + rng.uniform(-0.4, 0.4) * ch
+    distractors = lab[lab[:, 0] == DISTRACTOR] if len(lab) else lab
+    use_distractor = len(distractors) and (not len(objects) or rng.random() < distractor_share)
+    if (len(objects) or len(distractors)) and rng.random() < object_bias:
+        if use_distractor:
+            d = distractors[int(rng.integers(len(distractors)))]
+            cx = rng.uniform(d[1], d[3]) + rng.uniform(-0.25, 0.25) * cw
+            cy = rng.uniform(d[2], d[4]) + rng.uniform(-0.25, 0.25) * ch
+        else:
+            o = objects[int(rng.integers(len(objects)))]
+            cx = (o[1] + o[3]) / 2 + rng.uniform(-0.4, 0.4) * cw
+            cy = (o[2] + o[4]) / 2 + rng.uniform(-0.4, 0.4) * ch
         x0 = int(np.clip(cx - cw / 2, 0, w - cw))
         y0 = int(np.clip(cy - ch / 2, 0, h - ch))
     else:
@@ -141,11 +151,12 @@ def make_batch(ds, idx, aug, crop_size=None, rng=None):
     """Images [B, 3, H, W] in 0..1 (RGB) and per-image targets with ignore rows (class -1)."""
     imgs, targets = [], []
     for j in idx:
-        img, lab = (ds.images[j], ds.targets(j))
+        img, lab = (ds.images[j], ds.targets(j, distractors=bool(crop_size)))
         if aug:
             img, lab = aug(img, lab)
         if crop_size:
             img, lab = crop(img, lab, crop_size, rng)
+            lab = lab[lab[:, 0] != DISTRACTOR]  # background for the loss
         imgs.append(img[:, :, ::-1].transpose(2, 0, 1))  # BGR HWC -> RGB CHW
         targets.append(torch.from_numpy(np.ascontiguousarray(lab)))
     return torch.from_numpy(np.ascontiguousarray(np.stack(imgs))).float().div_(255.0), targets
@@ -200,7 +211,7 @@ def recalibrate_bn(model, ds, rng, frames=128, batch=8):
 
 @torch.no_grad()
 def quick_eval(model, ds, nc, batch=8):
-    """Per-class precision/recall at the class thresholds, IoU 0.5 (a training-time indicator;
+    """Per-class precision/recall at the class thresholds, IoU MATCH_IOU (a training-time indicator;
     the reference evaluation is roadwork-eval-detector)."""
     tp, fp, fn = np.zeros(nc), np.zeros(nc), np.zeros(nc)
     order = list(range(len(ds)))
@@ -226,13 +237,13 @@ def quick_eval(model, ds, nc, batch=8):
             if preds:
                 p = np.array(preds, np.float32)
                 ious = box_iou(p[:, 1:], gt[:, 1:5]) if len(gt) else np.zeros((len(p), 0))
-                on_ignore = box_iou(p[:, 1:], ign).max(1) >= 0.5 if len(ign) else np.zeros(len(p), bool)
+                on_ignore = box_iou(p[:, 1:], ign).max(1) >= MATCH_IOU if len(ign) else np.zeros(len(p), bool)
                 for pi in range(len(p)):
                     best, bi = 0.0, -1
                     for gi in range(len(gt)):
                         if not used[gi] and gt[gi, 0] == p[pi, 0] and ious[pi, gi] > best:
                             best, bi = ious[pi, gi], gi
-                    if best >= 0.5:
+                    if best >= MATCH_IOU:
                         used[bi] = True
                         tp[int(p[pi, 0])] += 1
                     elif not on_ignore[pi]:

@@ -31,7 +31,7 @@ namespace {
 
 const char* const kUsage =
     "usage: roadwork eval-detector --data DIR [--data DIR ...] [--model FILE] [--type TYPE]\n"
-    "                              [--set OPTION=VALUE ...] [--iou 0.5] [--out DIR] [--limit N]\n"
+    "                              [--set OPTION=VALUE ...] [--iou 0.3] [--out DIR] [--limit N]\n"
     "\n"
     "  --data DIR   a rendered set: DIR/images/*.jpg, DIR/labels/*.txt (YOLO), DIR/frames.jsonl\n"
     "               (truth of every object: roadwork objects that are not labelled, e.g. beyond\n"
@@ -40,7 +40,8 @@ const char* const kUsage =
     "  --model FILE the node's `model` option (default models/roadwork_yolo.onnx)\n"
     "  --set K=V    any node option; threshold_* set the class thresholds of the report (the\n"
     "               node itself runs at 0.001 so both reports come from one pass)\n"
-    "  --iou X      IoU for a prediction to match a truth (default 0.5)\n"
+    "  --iou X      IoU for a prediction to match a truth (default 0.3, as the paper's confusion\n"
+    "               matrices; 0.5 is the stricter COCO-style match)\n"
     "  --out DIR    writes DIR/eval_detector.json and DIR/f1_confidence.png (default out/eval-detector)\n";
 
 const char* const kThresholdOption[kNumClasses] = {"threshold_barrier", "threshold_traffic_cone",
@@ -231,7 +232,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> data;
   std::string type = "detector.yolo_opencv", model, out_dir = "out/eval-detector";
   testing::OptionStrings sets;
-  double iou = 0.5;
+  double iou = 0.3;  // the paper's confusion matrices; --iou 0.5 for the COCO-style match
   long limit = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

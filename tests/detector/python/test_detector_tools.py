@@ -1,6 +1,7 @@
 """Tests of the Python detector tools: the three decode forms agree, exports load in OpenCV, the
 Ultralytics converter cuts the right tensors, the loss and one training step behave, ignore
-regions reach the loss as "don't care", the random training layouts keep the ego lane open."""
+regions reach the loss as "don't care", training windows find the look-alike distractors, the
+random training layouts keep the ego lane open."""
 import json
 import os
 import sys
@@ -22,7 +23,7 @@ from rwdet.export import export_all  # noqa: E402
 from rwdet.loss import DetectionLoss, TaskAlignedAssigner, box_iou_pairwise  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.model import RoadworkYolo, count_parameters  # noqa: E402
-from train import Sampler  # noqa: E402
+from train import Sampler, crop, make_batch  # noqa: E402
 
 torch.set_num_threads(1)
 
@@ -177,6 +178,29 @@ class IgnoreRegions(unittest.TestCase):
             flipped = Augmenter(np.random.default_rng(0), flip=1.0, blur=0.0, erase=1.0, scale=(1, 1), translate=0)(
                 ds.images[0], t)[1]
             self.assertIn(-1, flipped[:, 0].tolist())
+
+    def test_windows_of_background_frames_centre_on_distractors_that_stay_background(self):
+        with tempfile.TemporaryDirectory() as d:
+            os.makedirs(os.path.join(d, "images"))
+            cv2.imwrite(os.path.join(d, "images", "bg.jpg"), np.full((940, 1820, 3), 90, np.uint8))
+            truth = [{"class_id": -1, "kind": "parked_car", "box": [1500.0, 600.0, 1600.0, 700.0], "distance": 15.0,
+                      "visible_fraction": 1.0},
+                     {"class_id": -1, "kind": "post", "box": [100.0, 430.0, 104.0, 460.0], "distance": 90.0,
+                      "visible_fraction": 1.0}]                                     # too far: not a distractor
+            with open(os.path.join(d, "frames.jsonl"), "w") as f:
+                f.write(json.dumps({"name": "bg", "image_width": 1820, "image_height": 940, "truth": truth}) + "\n")
+            ds = Dataset([d], log=lambda *_: None)
+            self.assertEqual(len(ds.labels[0]), 0)
+            self.assertEqual(ds.distractors[0].shape, (1, 4))
+            self.assertEqual(ds.targets(0)[:, 0].tolist(), [])                  # not a target of the loss
+            t = ds.targets(0, distractors=True)
+            self.assertEqual(t[:, 0].tolist(), [-2])
+            rng = np.random.default_rng(5)
+            for _ in range(20):  # every centred window holds part of the car
+                _, lab = crop(ds.images[0], t, (320, 192), rng, object_bias=1.0)
+                self.assertEqual(lab[:, 0].tolist(), [-2])
+            _, targets = make_batch(ds, [0, 0, 0], None, (320, 192), rng)
+            self.assertTrue(all(len(x) == 0 for x in targets))                # background for the loss
 
 
 class Layouts(unittest.TestCase):

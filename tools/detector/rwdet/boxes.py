@@ -2,6 +2,10 @@
 the score calibration and the training-time evaluation."""
 import numpy as np
 
+# A detection matches a truth box of its class at this IoU: the paper's confusion matrices are
+# taken at 0.3 (roadwork eval-detector's default --iou); 0.5 is the stricter COCO-style figure.
+MATCH_IOU = 0.3
+
 
 def box_iou(a, b):
     """IoU matrix [len(a), len(b)]."""

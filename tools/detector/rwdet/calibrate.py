@@ -3,20 +3,21 @@
 Task-aligned training makes a class score track the box IoU it expects, so a far panel a few
 pixels wide tops out near 0.6 even when it is certainly a panel, and the paper's thresholds
 (0.75 / 0.70) would drop it. Calibration maps each class logit z to a*z + b, fitted so that the
-score is the probability that the box is a true positive (same class, IoU >= 0.5) on renders of
+score is the probability that the box is a true positive (same class, IoU >= MATCH_IOU, the
+evaluation's matching rule) on renders of
 the training scenarios at another seed. a and b are folded into the last 1x1 convolution of each
 class branch, so every export form carries them and nothing changes at inference.
 """
 import numpy as np
 import torch
 
-from .boxes import box_iou, nms
+from .boxes import MATCH_IOU, box_iou, nms
 from .data import Dataset
 from .decode import decode_maps
 
 
 @torch.no_grad()
-def collect(model, roots, min_score=0.05, iou=0.5, input_wh=(640, 352), every=1):
+def collect(model, roots, min_score=0.05, iou=MATCH_IOU, input_wh=(640, 352), every=1):
     """(logit, is_true_positive) of every box the model reports above min_score after NMS."""
     model.eval()
     logits, hits = [], []
@@ -83,8 +84,8 @@ def apply(model, a, b):
     return model
 
 
-def calibrate(model, roots, log=print, every=1):
-    logits, hits = collect(model, roots, every=every)
+def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU):
+    logits, hits = collect(model, roots, every=every, iou=iou)
     if len(hits) < 20 or hits.min() == hits.max():
         log(f"calibration skipped: {len(hits)} boxes, {int(hits.sum())} true")
         return model, None

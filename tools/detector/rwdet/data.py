@@ -5,7 +5,12 @@ Besides the labels, every image has "ignore" boxes: roadwork objects in view tha
 (beyond 50 m, mostly hidden or cut off, tiny), from the set's frames.jsonl (render-dataset) or
 ignore/<name>.txt (synth.py). Evaluation counts a detection there as neither hit nor false
 positive; training treats them as "don't care" areas instead of background, so that a panel at
-52 m does not teach the network to suppress the same panel at 48 m."""
+52 m does not teach the network to suppress the same panel at 48 m.
+
+Look-alike distractors in view (parked cars, posts, bins, poles, walls from frames.jsonl) are kept
+as "distractor" boxes: plain background for the loss, but places to centre training windows on,
+so that the network sees red cars and red/white posts far more often than random windows would
+show them (the paper's hard background frames, aimed at the objects that cause false positives)."""
 import json
 import os
 
@@ -16,7 +21,8 @@ from .boxes import box_iou
 
 PAD_VALUE = 114
 # Mirroring an image mirrors a panel's stripe slant: pass-left becomes pass-right.
-FLIP_CLASS = {0: 0, 1: 1, 2: 3, 3: 2, -1: -1}
+FLIP_CLASS = {0: 0, 1: 1, 2: 3, 3: 2, -1: -1, -2: -2}
+IGNORE, DISTRACTOR = -1, -2  # target rows that are not labels: "don't care" areas, look-alikes
 
 
 def letterbox_params(src_w, src_h, dst_w, dst_h):
@@ -85,6 +91,23 @@ def ignore_boxes(record, ignore_path, lab, w, h):
     return boxes
 
 
+def distractor_boxes(record, w, h, max_distance=60.0, min_side=4.0, min_visible=0.3):
+    """[k, 4] boxes (source pixels of a w x h image) of the look-alike distractors in view: near
+    enough, big enough and visible enough to be what a false positive would be drawn on."""
+    out = []
+    if record:
+        tw = record.get("truth_image_width", record["image_width"])
+        th = record.get("truth_image_height", record["image_height"])
+        sx, sy = w / tw, h / th
+        for t in record.get("truth", []):
+            if t.get("class_id", 0) >= 0 or t.get("distance", 1e9) > max_distance or t.get("visible_fraction", 0) < min_visible:
+                continue
+            b = t["box"]
+            if b[2] - b[0] >= min_side and b[3] - b[1] >= min_side:
+                out.append((b[0] * sx, b[1] * sy, b[2] * sx, b[3] * sy))
+    return np.array(out, np.float32).reshape(-1, 4)
+
+
 def list_images(root):
     img_dir = os.path.join(root, "images")
     names = sorted(n for n in os.listdir(img_dir) if n.lower().endswith((".jpg", ".jpeg", ".png")))
@@ -95,7 +118,7 @@ class Dataset:
     def __init__(self, roots, input_w=640, input_h=352, log=print, every=1):
         """every: keep every n-th image of each folder (quick subsets)."""
         self.input_w, self.input_h = input_w, input_h
-        self.images, self.labels, self.ignores, self.names = [], [], [], []
+        self.images, self.labels, self.ignores, self.distractors, self.names = [], [], [], [], []
         for root in roots:
             index = read_truth_index(root)
             for img_path, lbl_path in list_images(root)[::every]:
@@ -106,42 +129,49 @@ class Dataset:
                 lab = read_yolo_labels(lbl_path, w, h)
                 name = os.path.splitext(os.path.basename(img_path))[0]
                 ign = ignore_boxes(index.get(name), os.path.join(root, "ignore", name + ".txt"), lab, w, h)
+                dis = distractor_boxes(index.get(name), w, h)
                 lb, (sx, sy, px, py) = letterbox(img, input_w, input_h)
                 if len(lab):
                     lab[:, [1, 3]] = lab[:, [1, 3]] * sx + px
                     lab[:, [2, 4]] = lab[:, [2, 4]] * sy + py
-                if len(ign):
-                    ign[:, [0, 2]] = ign[:, [0, 2]] * sx + px
-                    ign[:, [1, 3]] = ign[:, [1, 3]] * sy + py
+                for boxes in (ign, dis):
+                    if len(boxes):
+                        boxes[:, [0, 2]] = boxes[:, [0, 2]] * sx + px
+                        boxes[:, [1, 3]] = boxes[:, [1, 3]] * sy + py
                 self.images.append(lb)
                 self.labels.append(lab)
                 self.ignores.append(ign)
+                self.distractors.append(dis)
                 self.names.append(img_path)
         n_bg = sum(1 for l in self.labels if len(l) == 0)
         log(f"dataset: {len(self.images)} images from {roots}, {n_bg} background "
             f"({100.0 * n_bg / max(1, len(self.images)):.0f}%), "
-            f"{sum(len(l) for l in self.labels)} objects, {sum(len(i) for i in self.ignores)} ignore regions")
+            f"{sum(len(l) for l in self.labels)} objects, {sum(len(i) for i in self.ignores)} ignore regions, "
+            f"{sum(len(d) for d in self.distractors)} distractors")
 
     def __len__(self):
         return len(self.images)
 
     def keep(self, n):
         """Only the first n images (smoke runs)."""
-        self.images, self.labels, self.ignores, self.names = (self.images[:n], self.labels[:n], self.ignores[:n],
-                                                              self.names[:n])
+        self.images, self.labels, self.ignores, self.distractors, self.names = (
+            self.images[:n], self.labels[:n], self.ignores[:n], self.distractors[:n], self.names[:n])
 
-    def targets(self, j):
-        """Labels with the ignore boxes appended as class -1 rows: [n, 5] (cls, x1, y1, x2, y2)."""
-        ign = self.ignores[j]
-        if not len(ign):
-            return self.labels[j]
-        return np.concatenate((self.labels[j], np.concatenate((np.full((len(ign), 1), -1, np.float32), ign), 1)))
+    def targets(self, j, distractors=False):
+        """Labels with the ignore boxes appended as class -1 rows (and with distractors, the
+        distractor boxes as class -2 rows): [n, 5] (cls, x1, y1, x2, y2)."""
+        rows = [self.labels[j]]
+        extra = [(IGNORE, self.ignores[j])] + ([(DISTRACTOR, self.distractors[j])] if distractors else [])
+        for c, boxes in extra:
+            if len(boxes):
+                rows.append(np.concatenate((np.full((len(boxes), 1), c, np.float32), boxes), 1))
+        return rows[0] if len(rows) == 1 else np.concatenate(rows)
 
 
 class Augmenter:
     """Brightness/hue/saturation, scale + translation, horizontal flip (with the panel class
-    swap), blur and random erasing. Boxes that lose most of their area are dropped; ignore rows
-    (class -1) stay while any of them is left."""
+    swap), blur and random erasing. Boxes that lose most of their area are dropped; ignore and
+    distractor rows (class < 0) stay while any of them is left."""
 
     def __init__(self, rng, scale=(0.75, 1.5), translate=0.1, hsv=(0.015, 0.6, 0.4), flip=0.5,
                  blur=0.2, erase=0.3):
