@@ -4,9 +4,9 @@ Task-aligned training makes a class score track the box IoU it expects, so a far
 pixels wide tops out near 0.6 even when it is certainly a panel, and the paper's thresholds
 (0.75 / 0.70) would drop it. Calibration maps each class logit z to a*z + b, fitted so that the
 score is the probability that the box is a true positive (same class, IoU >= MATCH_IOU, the
-evaluation's matching rule) on renders of
-the training scenarios at another seed. a and b are folded into the last 1x1 convolution of each
-class branch, so every export form carries them and nothing changes at inference.
+evaluation's matching rule) on renders of the training scenarios at another seed. a and b are
+folded into the last 1x1 convolution of each class branch, so every export form carries them and
+nothing changes at inference.
 """
 import numpy as np
 import torch
