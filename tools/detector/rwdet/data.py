@@ -70,19 +70,21 @@ def read_truth_index(root):
     return out
 
 
+def truth_boxes(record, w, h, wanted):
+    """Boxes of the frames.jsonl record's truth entries for which wanted(entry) holds, scaled from
+    the truth image to a w x h image: a list of (x0, y0, x1, y1)."""
+    sx = w / record.get("truth_image_width", record["image_width"])
+    sy = h / record.get("truth_image_height", record["image_height"])
+    return [(t["box"][0] * sx, t["box"][1] * sy, t["box"][2] * sx, t["box"][3] * sy)
+            for t in record.get("truth", []) if wanted(t)]
+
+
 def ignore_boxes(record, ignore_path, lab, w, h):
     """[m, 4] boxes (source pixels of a w x h image) of the roadwork objects that carry no label.
     A truth box matching a label (IoU > 0.9, as roadwork-eval-detector) is that label."""
     out = []
     if record:
-        tw = record.get("truth_image_width", record["image_width"])
-        th = record.get("truth_image_height", record["image_height"])
-        sx, sy = w / tw, h / th
-        for t in record.get("truth", []):
-            if t.get("class_id", -1) < 0:
-                continue
-            b = t["box"]
-            out.append((b[0] * sx, b[1] * sy, b[2] * sx, b[3] * sy))
+        out = truth_boxes(record, w, h, lambda t: t.get("class_id", -1) >= 0)
     elif ignore_path and os.path.exists(ignore_path):
         out = [tuple(r[1:5]) for r in read_yolo_labels(ignore_path, w, h)]
     boxes = np.array(out, np.float32).reshape(-1, 4)
@@ -94,18 +96,11 @@ def ignore_boxes(record, ignore_path, lab, w, h):
 def distractor_boxes(record, w, h, max_distance=60.0, min_side=4.0, min_visible=0.3):
     """[k, 4] boxes (source pixels of a w x h image) of the look-alike distractors in view: near
     enough, big enough and visible enough to be what a false positive would be drawn on."""
-    out = []
-    if record:
-        tw = record.get("truth_image_width", record["image_width"])
-        th = record.get("truth_image_height", record["image_height"])
-        sx, sy = w / tw, h / th
-        for t in record.get("truth", []):
-            if t.get("class_id", 0) >= 0 or t.get("distance", 1e9) > max_distance or t.get("visible_fraction", 0) < min_visible:
-                continue
-            b = t["box"]
-            if b[2] - b[0] >= min_side and b[3] - b[1] >= min_side:
-                out.append((b[0] * sx, b[1] * sy, b[2] * sx, b[3] * sy))
-    return np.array(out, np.float32).reshape(-1, 4)
+    def wanted(t):
+        b = t["box"]
+        return (t.get("class_id", 0) < 0 and t.get("distance", 1e9) <= max_distance
+                and t.get("visible_fraction", 0) >= min_visible and b[2] - b[0] >= min_side and b[3] - b[1] >= min_side)
+    return np.array(truth_boxes(record, w, h, wanted) if record else [], np.float32).reshape(-1, 4)
 
 
 def list_images(root):
