@@ -118,12 +118,11 @@ bool load_set(const std::string& dir, std::vector<Frame>* frames, std::string* e
       h = rec->second.value("image_height", 0);
     }
     if (w <= 0 || h <= 0) {
-      const cv::Mat m = cv::imread(f.image, cv::IMREAD_REDUCED_GRAYSCALE_8);
-      if (m.empty()) {
+      const cv::Mat full = cv::imread(f.image);
+      if (full.empty()) {
         *err = "cannot read " + f.image;
         return false;
       }
-      const cv::Mat full = cv::imread(f.image);
       w = full.cols;
       h = full.rows;
     }
