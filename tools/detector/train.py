@@ -10,6 +10,9 @@ number of optimizer steps (a busy machine makes the run slower, never shorter).
 2. trains the small YOLO-style network (rwdet/model.py) with task-aligned assignment, CIoU + DFL
    loss, "don't care" regions on unlabelled roadwork objects, AdamW, cosine schedule over
    --steps and an EMA of the weights; <work>/resume.pt every 500 steps (--resume continues);
+   with --mine-at F, after that fraction of the steps the boxes the EMA weights draw on nothing
+   across the training set become hard negatives, and a quarter of each later batch is windows
+   centred on them (off by default: it did not pay on these renders, models/README.md);
 3. recomputes BatchNorm statistics on full frames, calibrates the scores (rwdet/calibrate.py) and
    exports the EMA weights as <stem>.onnx (decoded), <stem>_raw.onnx (raw maps) and
    <stem>.torchscript.pt into --out, with training_summary.json in --work.
@@ -32,14 +35,13 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from rwdet.boxes import MATCH_IOU, box_iou, nms  # noqa: E402
 from rwdet.calibrate import calibrate  # noqa: E402
-from rwdet.data import DISTRACTOR, Augmenter, Dataset  # noqa: E402
-from rwdet.decode import decode_maps  # noqa: E402
+from rwdet.data import DISTRACTOR, HARD, IGNORE, Augmenter, Dataset  # noqa: E402
 from rwdet.export import export_all, save_checkpoint  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.loss import DetectionLoss  # noqa: E402
 from rwdet.model import CLASS_NAMES, RoadworkYolo, count_parameters  # noqa: E402
+from rwdet.predict import FALSE, HIT, frames, match, mine_false_positives, predict  # noqa: E402
 
 THRESHOLDS = (0.75, 0.70, 0.70, 0.70)
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -111,18 +113,24 @@ class EMA:
                 v.copy_(msd[k])
 
 
-def crop(img, lab, size, rng, object_bias=0.7, distractor_share=0.25):
+def crop(img, lab, size, rng, object_bias=0.7, distractor_share=0.25, hard=False):
     """A size=(w, h) window of the network-input-sized image, centred on something most of the
     time: objects keep their pixel scale while a step costs a fraction of a full frame. The
     centre is a random labelled object or, distractor_share of the time (always in a background
     frame), a random point of a look-alike distractor (rows of class -2): red cars and red/white
-    posts are what false positives are made of, and a random window seldom holds one."""
+    posts are what false positives are made of, and a random window seldom holds one. With hard,
+    the window is centred on one of the model's own false positives (rows of class -3)."""
     cw, ch = size
     h, w = img.shape[:2]
     objects = lab[lab[:, 0] >= 0] if len(lab) else lab
     distractors = lab[lab[:, 0] == DISTRACTOR] if len(lab) else lab
+    negatives = lab[lab[:, 0] == HARD] if hard and len(lab) else lab[:0]
     use_distractor = len(distractors) and (not len(objects) or rng.random() < distractor_share)
-    if (len(objects) or len(distractors)) and rng.random() < object_bias:
+    if len(negatives):
+        d = negatives[int(rng.integers(len(negatives)))]
+        cx = (d[1] + d[3]) / 2 + rng.uniform(-0.25, 0.25) * cw
+        cy = (d[2] + d[4]) / 2 + rng.uniform(-0.25, 0.25) * ch
+    elif (len(objects) or len(distractors)) and rng.random() < object_bias:
         if use_distractor:
             d = distractors[int(rng.integers(len(distractors)))]
             cx = rng.uniform(d[1], d[3]) + rng.uniform(-0.25, 0.25) * cw
@@ -131,10 +139,13 @@ def crop(img, lab, size, rng, object_bias=0.7, distractor_share=0.25):
             o = objects[int(rng.integers(len(objects)))]
             cx = (o[1] + o[3]) / 2 + rng.uniform(-0.4, 0.4) * cw
             cy = (o[2] + o[4]) / 2 + rng.uniform(-0.4, 0.4) * ch
+    else:
+        cx = cy = None
+    if cx is None:
+        x0, y0 = int(rng.integers(0, w - cw + 1)), int(rng.integers(0, h - ch + 1))
+    else:
         x0 = int(np.clip(cx - cw / 2, 0, w - cw))
         y0 = int(np.clip(cy - ch / 2, 0, h - ch))
-    else:
-        x0, y0 = int(rng.integers(0, w - cw + 1)), int(rng.integers(0, h - ch + 1))
     out = img[y0:y0 + ch, x0:x0 + cw]
     if len(lab):
         lab = lab.copy()
@@ -147,16 +158,17 @@ def crop(img, lab, size, rng, object_bias=0.7, distractor_share=0.25):
     return out, lab
 
 
-def make_batch(ds, idx, aug, crop_size=None, rng=None):
-    """Images [B, 3, H, W] in 0..1 (RGB) and per-image targets with ignore rows (class -1)."""
+def make_batch(ds, idx, aug, crop_size=None, rng=None, hard=0):
+    """Images [B, 3, H, W] in 0..1 (RGB) and per-image targets with ignore rows (class -1). The
+    first `hard` images get windows centred on their hard negatives."""
     imgs, targets = [], []
-    for j in idx:
+    for k, j in enumerate(idx):
         img, lab = (ds.images[j], ds.targets(j, distractors=bool(crop_size)))
         if aug:
             img, lab = aug(img, lab)
         if crop_size:
-            img, lab = crop(img, lab, crop_size, rng)
-            lab = lab[lab[:, 0] != DISTRACTOR]  # background for the loss
+            img, lab = crop(img, lab, crop_size, rng, hard=k < hard)
+            lab = lab[lab[:, 0] >= IGNORE]  # distractors and hard negatives: background for the loss
         imgs.append(img[:, :, ::-1].transpose(2, 0, 1))  # BGR HWC -> RGB CHW
         targets.append(torch.from_numpy(np.ascontiguousarray(lab)))
     return torch.from_numpy(np.ascontiguousarray(np.stack(imgs))).float().div_(255.0), targets
@@ -194,7 +206,7 @@ class Sampler:
 
 
 @torch.no_grad()
-def recalibrate_bn(model, ds, rng, frames=128, batch=8):
+def recalibrate_bn(model, ds, rng, n_frames=128, batch=8):
     """BatchNorm statistics from whole frames: training saw crops centred on objects, inference
     sees full frames (mostly sky and road)."""
     bns = [m for m in model.modules() if isinstance(m, torch.nn.BatchNorm2d)]
@@ -202,7 +214,7 @@ def recalibrate_bn(model, ds, rng, frames=128, batch=8):
         m.reset_running_stats()
         m.momentum = None  # cumulative average
     model.train()
-    idx = rng.permutation(len(ds))[:frames]
+    idx = rng.permutation(len(ds))[:n_frames]
     for x, _ in batches(ds, idx, batch, None):
         model(x)
     model.eval()
@@ -210,52 +222,36 @@ def recalibrate_bn(model, ds, rng, frames=128, batch=8):
 
 
 @torch.no_grad()
-def quick_eval(model, ds, nc, batch=8):
+def quick_eval(model, ds, nc):
     """Per-class precision/recall at the class thresholds, IoU MATCH_IOU (a training-time indicator;
     the reference evaluation is roadwork-eval-detector)."""
+    model.eval()
     tp, fp, fn = np.zeros(nc), np.zeros(nc), np.zeros(nc)
-    order = list(range(len(ds)))
-    for start in range(0, len(order), batch):
-        idx = order[start:start + batch]
-        x = torch.from_numpy(np.ascontiguousarray(np.stack([ds.images[j][:, :, ::-1].transpose(2, 0, 1) for j in idx]))).float() / 255
-        out = decode_maps(model(x), nc).permute(0, 2, 1)
-        for k, j in enumerate(idx):
-            o = out[k]
-            score, cls = o[:, 4:].max(1)
-            thr = torch.tensor(THRESHOLDS[:nc])[cls]
-            o, score, cls = o[score > thr], score[score > thr], cls[score > thr]
-            xyxy = torch.cat((o[:, :2] - o[:, 2:4] / 2, o[:, :2] + o[:, 2:4] / 2), 1).numpy()
-            score, cls = score.numpy(), cls.numpy()
-            preds = []
-            for c in range(nc):
-                m = cls == c
-                if m.any():
-                    keep = nms(xyxy[m], score[m], 0.5)
-                    preds += [(c, *xyxy[m][i].tolist()) for i in keep]
-            gt, ign = ds.labels[j], ds.ignores[j]
-            used = np.zeros(len(gt), bool)
-            if preds:
-                p = np.array(preds, np.float32)
-                ious = box_iou(p[:, 1:], gt[:, 1:5]) if len(gt) else np.zeros((len(p), 0))
-                on_ignore = box_iou(p[:, 1:], ign).max(1) >= MATCH_IOU if len(ign) else np.zeros(len(p), bool)
-                for pi in range(len(p)):
-                    best, bi = 0.0, -1
-                    for gi in range(len(gt)):
-                        if not used[gi] and gt[gi, 0] == p[pi, 0] and ious[pi, gi] > best:
-                            best, bi = ious[pi, gi], gi
-                    if best >= MATCH_IOU:
-                        used[bi] = True
-                        tp[int(p[pi, 0])] += 1
-                    elif not on_ignore[pi]:
-                        fp[int(p[pi, 0])] += 1
-            for gi in range(len(gt)):
-                if not used[gi]:
-                    fn[int(gt[gi, 0])] += 1
+    for idx, images in frames(ds):
+        for j, (boxes, cls, _) in zip(idx, predict(model, images, THRESHOLDS[:nc])):
+            status, used = match(boxes, cls, ds.labels[j], ds.ignores[j])
+            np.add.at(tp, cls[status == HIT], 1)
+            np.add.at(fp, cls[status == FALSE], 1)
+            np.add.at(fn, ds.labels[j][~used, 0].astype(int), 1)
     res = {}
     for c in range(nc):
         res[CLASS_NAMES[c]] = {"precision": tp[c] / max(tp[c] + fp[c], 1), "recall": tp[c] / max(tp[c] + fn[c], 1),
                                "tp": int(tp[c]), "fp": int(fp[c]), "fn": int(fn[c])}
     return res
+
+
+def mine(ema_model, ds, rng, min_score):
+    """Hard negatives for the rest of the training: what a copy of the EMA weights (batch-norm
+    statistics from full frames, as at inference) draws on nothing across the training set.
+    Stored in ds.hard; returns the indices of the images that have any."""
+    t = time.time()
+    m = copy.deepcopy(ema_model)
+    recalibrate_bn(m, ds, rng)
+    ds.hard = mine_false_positives(m, ds, min_score)
+    with_hard = [j for j, h in enumerate(ds.hard) if len(h)]
+    log(f"hard negatives: {sum(len(h) for h in ds.hard)} boxes at score >= {min_score} "
+        f"in {len(with_hard)} of {len(ds)} training images ({time.time() - t:.0f} s)")
+    return with_hard
 
 
 def validator(sim):
@@ -303,6 +299,12 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--imgsz", default="352,640", help="network input H,W")
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--mine-at", type=float, default=0.0,
+                    help="after this fraction of the steps (e.g. 0.7), mine the model's false positives on the "
+                         "training set and centre --hard-share of the windows on them (default 0: never; "
+                         "measured in models/README.md)")
+    ap.add_argument("--mine-score", type=float, default=0.3, help="score (before calibration) of a mined box")
+    ap.add_argument("--hard-share", type=float, default=0.25, help="share of each batch spent on hard negatives")
     ap.add_argument("--eval-every", type=int, default=2000, help="quick validation every N steps (0: only at the end)")
     ap.add_argument("--resume", action="store_true", help="continue from <work>/resume.pt (same data and arguments)")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N training images (smoke runs)")
@@ -365,6 +367,8 @@ def main():
     warmup = min(300, total // 10)
     step = 0
     history = []
+    mine_step = round(a.mine_at * total) if a.mine_at > 0 else None
+    hard_frames, mined = [], False
     resume_path = os.path.join(a.work, "resume.pt")
     if a.resume and os.path.exists(resume_path):
         st = torch.load(resume_path, map_location="cpu")
@@ -375,11 +379,20 @@ def main():
         rng.bit_generator.state = st["rng"]
         sampler.load(st["sampler"])
         step, history = st["step"], st["history"]
+        if st.get("hard") is not None:
+            train.hard = [np.asarray(h, np.float32).reshape(-1, 4) for h in st["hard"]]
+            hard_frames, mined = [j for j, h in enumerate(train.hard) if len(h)], True
         log(f"resumed at step {step}")
     run, n_run, te, ce = np.zeros(3), 0, time.time(), time.process_time()
     model.train()
     while step < total:
-        x, targets = make_batch(train, sampler.take(a.batch), aug, crop_size, rng)
+        if step == mine_step and not mined and crop_size:
+            hard_frames, mined = mine(ema.model, train, rng, a.mine_score), True
+            model.train()
+        n_hard = min(a.batch, round(a.batch * a.hard_share)) if hard_frames else 0
+        idx = [hard_frames[int(i)] for i in rng.integers(len(hard_frames), size=n_hard)] if n_hard else []
+        idx += sampler.take(a.batch - n_hard)
+        x, targets = make_batch(train, idx, aug, crop_size, rng, hard=n_hard)
         lr = a.lr * (step / warmup if step < warmup else 0.01 + 0.99 * 0.5 * (1 + math.cos(math.pi * (step - warmup) / max(1, total - warmup))))
         for g in opt.param_groups:
             g["lr"] = lr
@@ -407,7 +420,8 @@ def main():
         if step % 500 == 0 or step == total:
             torch.save({"model": model.state_dict(), "ema": ema.model.state_dict(), "ema_updates": ema.updates,
                         "opt": opt.state_dict(), "rng": rng.bit_generator.state, "sampler": sampler.state(),
-                        "step": step, "history": history}, resume_path + ".tmp")
+                        "step": step, "history": history, "hard": train.hard if mined else None},
+                       resume_path + ".tmp")
             os.replace(resume_path + ".tmp", resume_path)
             save_checkpoint(os.path.join(a.work, "last.pt"), ema.model, CLASS_NAMES, {"step": step})
     tp, cp = phase("train", tp, cp, timings)
@@ -424,6 +438,7 @@ def main():
         log("final val: " + ", ".join(f"{k} P {v['precision']:.3f} R {v['recall']:.3f}" for k, v in history[-1]["final_val"].items()))
     tp, cp = phase("finish", tp, cp, timings)
     summary = {"seed": a.seed, "steps": step, "batch": a.batch, "crop": a.crop, "lr": a.lr,
+               "hard_negatives": {"step": mine_step, "boxes": sum(len(h) for h in train.hard), "images": len(hard_frames)},
                "parameters": count_parameters(model), "train_dirs": train_dirs, "val_dirs": val_dirs,
                "train_images": len(train), "passes": sampler.passes, "minutes": (time.time() - t0) / 60,
                "cpu_minutes": (time.process_time() - c0) / 60, "timings": timings,

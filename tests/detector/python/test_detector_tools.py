@@ -1,9 +1,11 @@
 """Tests of the Python detector tools: the three decode forms agree, exports load in OpenCV, the
 Ultralytics converter cuts the right tensors, the loss and one training step behave, ignore
 regions reach the loss as "don't care", training windows find the look-alike distractors, the
-random training layouts keep the ego lane open."""
+random training layouts keep the ego lane open, hard negatives are scored and mined the way the
+evaluation scores them and reach the training windows but not the loss."""
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -23,6 +25,8 @@ from rwdet.export import export_all  # noqa: E402
 from rwdet.loss import DetectionLoss, TaskAlignedAssigner, box_iou_pairwise  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.model import RoadworkYolo, count_parameters  # noqa: E402
+from rwdet.predict import FALSE, HIT, IGNORED, match  # noqa: E402
+from rwdet.synth import make_dataset  # noqa: E402
 from train import Sampler, crop, make_batch  # noqa: E402
 
 torch.set_num_threads(1)
@@ -201,6 +205,61 @@ class IgnoreRegions(unittest.TestCase):
                 self.assertEqual(lab[:, 0].tolist(), [-2])
             _, targets = make_batch(ds, [0, 0, 0], None, (320, 192), rng)
             self.assertTrue(all(len(x) == 0 for x in targets))                # background for the loss
+
+
+class HardNegatives(unittest.TestCase):
+    def test_matching_follows_the_evaluation_rule(self):
+        labels = np.array([[0, 0, 0, 10, 10]], np.float32)
+        ignores = np.array([[100, 100, 110, 110]], np.float32)
+        boxes = np.array([[1, 1, 10, 10], [0, 0, 10, 10], [101, 100, 110, 110], [0, 0, 10, 10], [50, 50, 60, 60]],
+                         np.float32)
+        classes = np.array([0, 0, 0, 1, 1])
+        status, used = match(boxes, classes, labels, ignores)
+        # the first box takes the label; a duplicate is false; near an unlabelled object: neither;
+        # the right place with the wrong class is false
+        self.assertEqual(status.tolist(), [HIT, FALSE, IGNORED, FALSE, FALSE])
+        self.assertEqual(used.tolist(), [True])
+
+    def test_hard_windows_centre_on_mined_boxes_that_stay_background(self):
+        with tempfile.TemporaryDirectory() as d:
+            os.makedirs(os.path.join(d, "images"))
+            cv2.imwrite(os.path.join(d, "images", "bg.jpg"), np.full((940, 1820, 3), 90, np.uint8))
+            ds = Dataset([d], log=lambda *_: None)
+            ds.hard[0] = np.array([[600, 40, 610, 60]], np.float32)  # far from where objects are
+            t = ds.targets(0, distractors=True)
+            self.assertEqual(t[:, 0].tolist(), [-3])
+            rng = np.random.default_rng(2)
+            for _ in range(20):
+                _, lab = crop(ds.images[0], t, (320, 192), rng, hard=True)
+                self.assertEqual(lab[:, 0].tolist(), [-3])
+            _, targets = make_batch(ds, [0, 0], None, (320, 192), rng, hard=2)
+            self.assertTrue(all(len(x) == 0 for x in targets))
+
+    def test_training_mines_resumes_and_exports(self):
+        with tempfile.TemporaryDirectory() as d:
+            data, work, out = (os.path.join(d, n) for n in ("data", "work", "out"))
+            make_dataset(data, 4, 3)
+            cmd = [sys.executable, os.path.join(ROOT, "tools", "detector", "train.py"), "--data", data, "--val", data,
+                   "--work", work, "--out", out, "--steps", "6", "--batch", "4", "--mine-at", "0.5",
+                   "--mine-score", "0.001", "--eval-every", "0", "--threads", "1"]
+            r = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
+            self.assertEqual(r.returncode, 0, r.stderr[-2000:])
+            self.assertIn("hard negatives:", r.stdout)
+            def summary_now():
+                with open(os.path.join(work, "training_summary.json")) as f:
+                    return json.load(f)
+            summary = summary_now()
+            self.assertEqual(summary["hard_negatives"]["step"], 3)
+            self.assertGreater(summary["hard_negatives"]["boxes"], 0)
+            self.assertTrue(os.path.exists(os.path.join(out, "roadwork_yolo.onnx")))
+            st = torch.load(os.path.join(work, "resume.pt"))
+            self.assertEqual(sum(len(h) for h in st["hard"]), summary["hard_negatives"]["boxes"])
+            r = subprocess.run(cmd[:cmd.index("--steps") + 1] + ["8"] + cmd[cmd.index("--steps") + 2:] + ["--resume"],
+                               capture_output=True, text=True, timeout=240)
+            self.assertEqual(r.returncode, 0, r.stderr[-2000:])
+            self.assertIn("resumed at step 6", r.stdout)
+            self.assertNotIn("hard negatives:", r.stdout)  # kept from the checkpoint, not mined again
+            self.assertEqual(summary_now()["hard_negatives"]["boxes"], summary["hard_negatives"]["boxes"])
 
 
 class Layouts(unittest.TestCase):

@@ -11,50 +11,25 @@ nothing changes at inference.
 import numpy as np
 import torch
 
-from .boxes import MATCH_IOU, box_iou, nms
+from .boxes import MATCH_IOU
 from .data import Dataset
-from .decode import decode_maps
+from .predict import HIT, IGNORED, frames, match, predict
 
 
 @torch.no_grad()
 def collect(model, roots, min_score=0.05, iou=MATCH_IOU, input_wh=(640, 352), every=1):
-    """(logit, is_true_positive) of every box the model reports above min_score after NMS."""
+    """(logit, is_true_positive) of every box the model reports above min_score after NMS; boxes
+    on unlabelled roadwork objects are left out."""
     model.eval()
     logits, hits = [], []
     for root in roots:
         ds = Dataset([root], *input_wh, log=lambda *_: None, every=every)
-        for img, lab, ign in zip(ds.images, ds.labels, ds.ignores):
-            x = torch.from_numpy(np.ascontiguousarray(img[:, :, ::-1].transpose(2, 0, 1)))[None].float() / 255
-            o = decode_maps(model(x), model.nc)[0].T.numpy()  # [A, 4 + nc]
-            cls = o[:, 4:].argmax(1)
-            score = o[np.arange(len(o)), 4 + cls]
-            m = score >= min_score
-            o, cls, score = o[m], cls[m], score[m]
-            boxes = np.stack((o[:, 0] - o[:, 2] / 2, o[:, 1] - o[:, 3] / 2, o[:, 0] + o[:, 2] / 2, o[:, 1] + o[:, 3] / 2), 1)
-            keep = []
-            for c in np.unique(cls):
-                idx = np.nonzero(cls == c)[0]
-                keep += list(idx[nms(boxes[idx], score[idx], 0.5)])
-            keep = np.array(sorted(keep, key=lambda k: -score[k]), int)
-            boxes, cls, score = boxes[keep], cls[keep], score[keep]
-            used = np.zeros(len(lab), bool)
-            gi = box_iou(boxes, lab[:, 1:5]) if len(lab) and len(boxes) else np.zeros((len(boxes), 0))
-            ii = box_iou(boxes, ign) if len(ign) and len(boxes) else np.zeros((len(boxes), 0))
-            for k in range(len(boxes)):
-                best, bj = iou, -1
-                for j in range(len(lab)):
-                    if not used[j] and int(lab[j, 0]) == cls[k] and gi[k, j] >= best:
-                        best, bj = gi[k, j], j
-                if bj >= 0:
-                    used[bj] = True
-                    hit = 1.0
-                elif ii.shape[1] and ii[k].max() >= iou:
-                    continue  # a real object beyond the labelled range: neither
-                else:
-                    hit = 0.0
-                s = float(np.clip(score[k], 1e-6, 1 - 1e-6))
-                logits.append(np.log(s / (1 - s)))
-                hits.append(hit)
+        for idx, images in frames(ds, batch=1):  # one frame at a time: the fit does not move with the batch size
+            for j, (boxes, cls, score) in zip(idx, predict(model, images, min_score)):
+                status, _ = match(boxes, cls, ds.labels[j], ds.ignores[j], iou)
+                s = np.clip(score[status != IGNORED].astype(np.float64), 1e-6, 1 - 1e-6)
+                logits += list(np.log(s / (1 - s)))
+                hits += list((status[status != IGNORED] == HIT).astype(np.float64))
     return np.array(logits, np.float64), np.array(hits, np.float64)
 
 

@@ -10,7 +10,8 @@ positive; training treats them as "don't care" areas instead of background, so t
 Look-alike distractors in view (parked cars, posts, bins, poles, walls from frames.jsonl) are kept
 as "distractor" boxes: plain background for the loss, but places to centre training windows on,
 so that the network sees red cars and red/white posts far more often than random windows would
-show them (the paper's hard background frames, aimed at the objects that cause false positives)."""
+show them (the paper's hard background frames, aimed at the objects that cause false positives).
+The boxes a partly trained model draws on nothing (hard negatives, train.py) are kept the same way."""
 import json
 import os
 
@@ -21,8 +22,9 @@ from .boxes import box_iou
 
 PAD_VALUE = 114
 # Mirroring an image mirrors a panel's stripe slant: pass-left becomes pass-right.
-FLIP_CLASS = {0: 0, 1: 1, 2: 3, 3: 2, -1: -1, -2: -2}
-IGNORE, DISTRACTOR = -1, -2  # target rows that are not labels: "don't care" areas, look-alikes
+FLIP_CLASS = {0: 0, 1: 1, 2: 3, 3: 2, -1: -1, -2: -2, -3: -3}
+# Target rows that are not labels: "don't care" areas, look-alikes, the model's own false positives.
+IGNORE, DISTRACTOR, HARD = -1, -2, -3
 
 
 def letterbox_params(src_w, src_h, dst_w, dst_h):
@@ -114,6 +116,7 @@ class Dataset:
         """every: keep every n-th image of each folder (quick subsets)."""
         self.input_w, self.input_h = input_w, input_h
         self.images, self.labels, self.ignores, self.distractors, self.names = [], [], [], [], []
+        self.hard = []  # hard negatives per image, [k, 4] input pixels: set by the training's mining
         for root in roots:
             index = read_truth_index(root)
             for img_path, lbl_path in list_images(root)[::every]:
@@ -137,6 +140,7 @@ class Dataset:
                 self.labels.append(lab)
                 self.ignores.append(ign)
                 self.distractors.append(dis)
+                self.hard.append(np.zeros((0, 4), np.float32))
                 self.names.append(img_path)
         n_bg = sum(1 for l in self.labels if len(l) == 0)
         log(f"dataset: {len(self.images)} images from {roots}, {n_bg} background "
@@ -149,14 +153,17 @@ class Dataset:
 
     def keep(self, n):
         """Only the first n images (smoke runs)."""
-        self.images, self.labels, self.ignores, self.distractors, self.names = (
-            self.images[:n], self.labels[:n], self.ignores[:n], self.distractors[:n], self.names[:n])
+        self.images, self.labels, self.ignores, self.distractors, self.hard, self.names = (
+            self.images[:n], self.labels[:n], self.ignores[:n], self.distractors[:n], self.hard[:n], self.names[:n])
 
     def targets(self, j, distractors=False):
         """Labels with the ignore boxes appended as class -1 rows (and with distractors, the
-        distractor boxes as class -2 rows): [n, 5] (cls, x1, y1, x2, y2)."""
+        distractor boxes as class -2 rows and the hard negatives as class -3 rows): [n, 5]
+        (cls, x1, y1, x2, y2)."""
         rows = [self.labels[j]]
-        extra = [(IGNORE, self.ignores[j])] + ([(DISTRACTOR, self.distractors[j])] if distractors else [])
+        extra = [(IGNORE, self.ignores[j])]
+        if distractors:
+            extra += [(DISTRACTOR, self.distractors[j]), (HARD, self.hard[j])]
         for c, boxes in extra:
             if len(boxes):
                 rows.append(np.concatenate((np.full((len(boxes), 1), c, np.float32), boxes), 1))
