@@ -41,7 +41,7 @@ from rwdet.export import export_all, save_checkpoint  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.loss import DetectionLoss  # noqa: E402
 from rwdet.model import CLASS_NAMES, RoadworkYolo, count_parameters  # noqa: E402
-from rwdet.predict import FALSE, HIT, frames, match, mine_false_positives, predict  # noqa: E402
+from rwdet.predict import FALSE, HIT, frames, match, mine_false_positives, predict, to_tensor  # noqa: E402
 
 THRESHOLDS = (0.75, 0.70, 0.70, 0.70)
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -169,9 +169,9 @@ def make_batch(ds, idx, aug, crop_size=None, rng=None, hard=0):
         if crop_size:
             img, lab = crop(img, lab, crop_size, rng, hard=k < hard)
             lab = lab[lab[:, 0] >= IGNORE]  # distractors and hard negatives: background for the loss
-        imgs.append(img[:, :, ::-1].transpose(2, 0, 1))  # BGR HWC -> RGB CHW
+        imgs.append(img)
         targets.append(torch.from_numpy(np.ascontiguousarray(lab)))
-    return torch.from_numpy(np.ascontiguousarray(np.stack(imgs))).float().div_(255.0), targets
+    return to_tensor(imgs), targets
 
 
 def batches(ds, order, batch, aug, crop_size=None, rng=None):
