@@ -10,10 +10,20 @@
 namespace roadwork::testing {
 namespace {
 
-std::string make_temp_dir() {
+// A fresh folder for a runner that was given none (*made true), or the temporary folder itself
+// where none can be made (*made false: that one is never removed).
+std::string make_temp_dir(bool* made) {
   std::string tmpl = (std::filesystem::temp_directory_path() / "roadwork-test-XXXXXX").string();
-  if (!mkdtemp(tmpl.data())) return std::filesystem::temp_directory_path().string();
-  return tmpl;
+  *made = mkdtemp(tmpl.data()) != nullptr;
+  return *made ? tmpl : std::filesystem::temp_directory_path().string();
+}
+
+// Removes a folder the harness made, unless ROADWORK_KEEP_TEST_OUTPUT is set (to look at what a
+// failing test wrote). Folders a test named itself are the test's to keep or remove.
+void remove_made_dir(const std::string& dir) {
+  if (dir.empty() || std::getenv("ROADWORK_KEEP_TEST_OUTPUT")) return;
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
 }
 
 const std::vector<Packet> kEmpty;
@@ -29,6 +39,7 @@ struct NodeRunner::Impl {
   std::vector<std::pair<std::string, Packet>> pending;
   std::unique_ptr<core::Runtime> rt;
   std::string out_dir;
+  bool made_out_dir = false;  // by the harness: removed with the runner
   bool opened = false, done = false;
   Status error;
 
@@ -78,7 +89,7 @@ struct NodeRunner::Impl {
     if (!diags.empty()) return Status::invalid(diags.to_string());
     g.nodes.push_back(std::move(n));
     g.topo_order = {0};
-    if (out_dir.empty()) out_dir = make_temp_dir();
+    if (out_dir.empty()) out_dir = make_temp_dir(&made_out_dir);
     core::RuntimeOptions ro;
     ro.out_dir = out_dir;
     ro.collect = collect;
@@ -115,7 +126,10 @@ NodeRunner NodeRunner::from_type(const std::string& type_name, const OptionStrin
 NodeRunner::NodeRunner(NodeRunner&&) noexcept = default;
 NodeRunner& NodeRunner::operator=(NodeRunner&&) noexcept = default;
 NodeRunner::~NodeRunner() {
-  if (impl_ && impl_->rt && impl_->opened && !impl_->done) impl_->rt->close();
+  if (!impl_) return;
+  if (impl_->rt && impl_->opened && !impl_->done) impl_->rt->close();
+  impl_->rt.reset();  // nodes close their files before the folder goes
+  if (impl_->made_out_dir) remove_made_dir(impl_->out_dir);
 }
 
 NodeRunner& NodeRunner::push(const std::string& port, Packet packet) {
@@ -175,12 +189,15 @@ struct GraphRunner::Impl {
   std::vector<core::Override> overrides;
   std::vector<std::string> collect;
   std::string out_dir;
+  bool made_out_dir = false;  // by the harness: removed with the runner
   core::RunOutcome outcome;
 };
 
 GraphRunner::GraphRunner(const std::string& graph_file) : impl_(std::make_unique<Impl>()) { impl_->file = graph_file; }
 GraphRunner::GraphRunner(GraphRunner&&) noexcept = default;
-GraphRunner::~GraphRunner() = default;
+GraphRunner::~GraphRunner() {
+  if (impl_ && impl_->made_out_dir) remove_made_dir(impl_->out_dir);
+}
 
 GraphRunner& GraphRunner::set(const std::string& node_option, const std::string& value) {
   impl_->overrides.push_back(core::Override{node_option, value});
@@ -191,6 +208,8 @@ GraphRunner& GraphRunner::collect(const std::string& stream) {
   return *this;
 }
 GraphRunner& GraphRunner::out_dir(const std::string& dir) {
+  if (impl_->made_out_dir) remove_made_dir(impl_->out_dir);
+  impl_->made_out_dir = false;
   impl_->out_dir = dir;
   return *this;
 }
@@ -199,7 +218,7 @@ const std::string& GraphRunner::out_dir() const { return impl_->out_dir; }
 Status GraphRunner::run() {
   core::Registry registry;
   registry.load_default();
-  if (impl_->out_dir.empty()) impl_->out_dir = make_temp_dir();
+  if (impl_->out_dir.empty()) impl_->out_dir = make_temp_dir(&impl_->made_out_dir);
   core::RunRequest req;
   req.graph_file = impl_->file;
   req.overrides = impl_->overrides;

@@ -1,19 +1,33 @@
 // Helpers shared by the runtime tests.
 #pragma once
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "roadwork_core/diagnostics.h"
 
 namespace rwtest {
 
+// A fresh folder for one test, removed when the test program exits (unless
+// ROADWORK_KEEP_TEST_OUTPUT is set, to look at what a failing test wrote).
 inline std::string temp_dir(const std::string& name) {
+  struct Made {
+    std::vector<std::filesystem::path> dirs;
+    ~Made() {
+      if (std::getenv("ROADWORK_KEEP_TEST_OUTPUT")) return;
+      std::error_code ec;
+      for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+    }
+  };
+  static Made made;
   auto dir = std::filesystem::temp_directory_path() / ("roadwork-core-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  made.dirs.push_back(dir);
   return dir.string();
 }
 

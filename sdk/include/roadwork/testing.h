@@ -65,7 +65,8 @@ class NodeRunner {
       if (auto v = p.share<T>()) out.push_back(std::move(v));
     return out;
   }
-  // Output folder the node sees (a fresh temporary folder unless set before run()).
+  // Output folder the node sees: unless set before run(), a fresh temporary folder that goes with
+  // the runner (set ROADWORK_KEEP_TEST_OUTPUT=1 to keep it). A folder set here is never removed.
   NodeRunner& out_dir(const std::string& dir);
   const std::string& out_dir() const;
 
@@ -86,6 +87,7 @@ class GraphRunner {
   GraphRunner& set(const std::string& node_option, const std::string& value);
   // Keep every packet of this stream.
   GraphRunner& collect(const std::string& stream);
+  // Output folder of the run; the same rule as NodeRunner::out_dir.
   GraphRunner& out_dir(const std::string& dir);
   const std::string& out_dir() const;
 
