@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <array>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -238,6 +239,55 @@ TEST(Dataset, WritesImagesLabelsAndIndex) {
   EXPECT_TRUE(std::filesystem::exists(dir / "out" / "frames.jsonl"));
 }
 
+std::map<std::string, std::vector<std::string>> read_label_files(const std::filesystem::path& dir) {
+  std::map<std::string, std::vector<std::string>> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "labels")) {
+    std::ifstream in(e.path());
+    auto& lines = out[e.path().stem().string()];
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  return out;
+}
+
+// --sky-weights changes the sky of every drive and nothing else about it: the same frames and
+// labels, another sky in the index and in the pixels.
+TEST(Dataset, SkyWeightsChangeTheSkyOnly) {
+  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_dataset_sky_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string scen = (dir / "red.yaml").string();
+  std::ofstream(scen) << kRedOnly;
+  DatasetOptions opt;
+  opt.scenarios = {scen};
+  opt.speeds_kmh = {50, 80};
+  opt.every = 25;
+  std::map<std::string, std::map<std::string, int>> skies;  // weights -> sky -> frames
+  for (const auto& [name, w] : {std::pair{"dusk", std::array<double, 3>{0, 0, 1}},
+                               std::pair{"clear", std::array<double, 3>{2, 0, 0}}}) {
+    opt.out_dir = (dir / name).string();
+    opt.sky_weights = w;
+    DatasetStats stats;
+    std::string error;
+    std::ostringstream log;
+    ASSERT_TRUE(render_dataset(opt, &stats, &error, log)) << error;
+    std::ifstream index(dir / name / "frames.jsonl");
+    for (std::string line; std::getline(index, line);) ++skies[name][nlohmann::json::parse(line)["sky"].get<std::string>()];
+  }
+  EXPECT_EQ(skies["dusk"].size(), 1u);
+  EXPECT_GT(skies["dusk"]["dusk"], 4);
+  EXPECT_EQ(skies["clear"].size(), 1u);
+  EXPECT_EQ(skies["clear"]["clear"], skies["dusk"]["dusk"]);
+  EXPECT_EQ(read_label_files(dir / "dusk"), read_label_files(dir / "clear"));
+  // The top rows are mostly sky: darker at dusk than on a clear day.
+  for (const auto& e : std::filesystem::directory_iterator(dir / "dusk" / "images")) {
+    const cv::Mat dusk = cv::imread(e.path().string());
+    const cv::Mat clear = cv::imread((dir / "clear" / "images" / e.path().filename()).string());
+    ASSERT_FALSE(clear.empty()) << e.path().filename();
+    const cv::Rect top(0, 0, dusk.cols, 8);
+    const cv::Scalar d = cv::mean(dusk(top)), c = cv::mean(clear(top));
+    EXPECT_LT(d[0] + d[1] + d[2] + 60, c[0] + c[1] + c[2]) << e.path().filename();
+  }
+}
 
 // A barrier row right beside the ego lane: near elements run out of the image at its border.
 const char* kRowBeside = R"(name: row
@@ -253,15 +303,6 @@ sites:
   - {name: r, generator: lane_closure, side: right, from: 50, length: 60, taper: 10, element: barrier, offset: 0.2}
 )";
 
-std::map<std::string, std::vector<std::string>> read_label_files(const std::filesystem::path& dir) {
-  std::map<std::string, std::vector<std::string>> out;
-  for (const auto& e : std::filesystem::directory_iterator(dir / "labels")) {
-    std::ifstream in(e.path());
-    auto& lines = out[e.path().stem().string()];
-    for (std::string l; std::getline(in, l);) lines.push_back(l);
-  }
-  return out;
-}
 
 TEST(Dataset, LabelsWhatAnAnnotatorWouldBoxAtAnyOutputSize) {
   const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_dataset_rule_test";

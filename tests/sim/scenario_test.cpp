@@ -228,5 +228,21 @@ TEST(ToolValidate, ExitsTwoWithFileAndLine) {
   EXPECT_EQ(WEXITSTATUS(ok), 0);
 }
 
+TEST(ToolRenderDataset, BadSkyWeightsExitTwoAndSayWhatIsExpected) {
+  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_validate_test";
+  std::filesystem::create_directories(dir);
+  const std::string log = (dir / "sky.txt").string(), out = (dir / "sky_out").string();
+  const std::string tool = std::string(ROADWORK_BINARY_DIR) + "/bin/roadwork-sim";
+  for (const std::string w : {"1,2", "0,0,0", "1,-1,1", "a,b,c", "1,1,1,1"}) {
+    const int rc = std::system((tool + " render-dataset --out " + out + " --all --sky-weights " + w + " > " + log + " 2>&1").c_str());
+    ASSERT_TRUE(WIFEXITED(rc));
+    EXPECT_EQ(WEXITSTATUS(rc), 2) << w;
+    std::stringstream text;
+    text << std::ifstream(log).rdbuf();
+    EXPECT_NE(text.str().find("--sky-weights needs three weights >= 0 for clear,overcast,dusk"), std::string::npos) << text.str();
+  }
+  EXPECT_FALSE(std::filesystem::exists(out)) << "nothing is rendered on a usage error";
+}
+
 }  // namespace
 }  // namespace roadwork::sim

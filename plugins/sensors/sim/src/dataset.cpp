@@ -30,6 +30,7 @@ struct FrameTask {
   size_t scenario = 0;
   double speed = 0.0;
   std::uint64_t variation = 0;
+  std::string sky;  // the drive's sky (clear | overcast | dusk), for per-condition analysis
   std::int64_t frame = 0;
   double t = 0.0;
   std::vector<std::string> label_lines;
@@ -124,6 +125,7 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
       bo.speed_kmh = speed;
       bo.variation = opt.variation;
       bo.variation_seed = variation;
+      bo.sky_weights = opt.sky_weights;
       Diagnostics diag(opt.scenarios[si]);
       auto world = load_world(opt.scenarios[si], bo, diag);
       if (!world) {
@@ -150,6 +152,7 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
         task.scenario = si;
         task.speed = speed;
         task.variation = variation;
+        task.sky = world->lighting.sky;
         task.frame = f;
         task.t = t;
         task.truth = nlohmann::json::array();
@@ -218,6 +221,7 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
                              {"scenario", stem(opt.scenarios[task.scenario])},
                              {"speed_kmh", task.speed},
                              {"seed", opt.seed},
+                             {"sky", task.sky},
                              {"frame", task.frame},
                              {"t", task.t},
                              {"labels", task.label_lines.size()},

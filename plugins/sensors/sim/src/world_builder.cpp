@@ -731,7 +731,9 @@ class Builder {
     l.noise = rng.uniform(1.0, 7.0);
     l.hue_shift = rng.uniform(-0.6, 0.6);
     const double sky = rng.uniform();
-    l.sky = sky < 0.55 ? "clear" : sky < 0.85 ? "overcast" : "dusk";
+    const auto& w = opt_.sky_weights;
+    const double total = w[0] + w[1] + w[2];
+    l.sky = sky < w[0] / total ? "clear" : sky < (w[0] + w[1]) / total ? "overcast" : "dusk";
     if (w_->scenery.style == "none" || rng.chance(0.3)) {
       static const char* styles[] = {"urban", "suburban", "rural", "motorway"};
       w_->scenery.style = styles[rng.below(4)];

@@ -43,7 +43,7 @@ const char* kUsageText =
     "                                      render one camera frame (with truth boxes if --boxes)\n"
     "  render-dataset --out DIR [--scenarios A.yaml B.yaml ...|--all] [--speeds 30,50,80]\n"
     "                 [--every N] [--seed S] [--size 640x352|full] [--background-fraction F]\n"
-    "                 [--scenario-dir DIR] [--no-variation]\n"
+    "                 [--scenario-dir DIR] [--no-variation] [--sky-weights CLEAR,OVERCAST,DUSK]\n"
     "                                      detector images + YOLO labels (roadwork objects within 50 m)\n"
     "\n"
     "Scenario format and sensor models: docs/simulator.md.\n";
@@ -237,6 +237,19 @@ int cmd_render_dataset(Args& a) {
       opt.background_fraction = x;
     } else if (s == "--no-variation") {
       opt.variation = false;
+    } else if (s == "--sky-weights") {
+      // Weights, not shares: 0,0,1 renders every drive at dusk.
+      const std::string bad = "render-dataset: --sky-weights needs three weights >= 0 for clear,overcast,dusk, not all 0";
+      if (!a.more()) return usage_error(bad);
+      std::stringstream ss(a.next());
+      std::string item;
+      std::vector<double> w;
+      while (std::getline(ss, item, ',')) {
+        if (!parse_double(item, &x) || !(x >= 0) || x > 1e6) return usage_error(bad);
+        w.push_back(x);
+      }
+      if (w.size() != 3 || w[0] + w[1] + w[2] <= 0) return usage_error(bad);
+      opt.sky_weights = {w[0], w[1], w[2]};
     } else {
       return usage_error("render-dataset: unknown argument " + s);
     }

@@ -5,6 +5,7 @@
 // (distractors only). The same rule makes training and evaluation sets.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -26,6 +27,7 @@ struct DatasetOptions {
   double min_box_px = 4.0;          // box side in camera pixels, whatever the output size
   int jpeg_quality = 92;
   bool variation = true;
+  std::array<double, 3> sky_weights{0.55, 0.30, 0.15};  // clear, overcast, dusk (with variation)
 };
 
 struct DatasetStats {

@@ -3,6 +3,7 @@
 // per node from the scenario file; deterministic for a given (file, seed, variation).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -105,6 +106,9 @@ struct BuildOptions {
   double speed_kmh = 0.0;          // > 0: constant speed instead of the scenario's profile
   bool variation = false;          // dataset mode: randomise lighting, textures, scenery, distractors
   std::uint64_t variation_seed = 0;
+  // Dataset mode: weights of a clear, overcast and dusk sky (normalised). Changing them changes the
+  // sky and its light only; every other draw of the drive stays the same.
+  std::array<double, 3> sky_weights{0.55, 0.30, 0.15};
   double noise_m = -1.0;           // >= 0: LiDAR contour noise instead of the scenario's
 };
 
