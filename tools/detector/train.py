@@ -5,8 +5,9 @@ number of optimizer steps (a busy machine makes the run slower, never shorter).
     /usr/bin/python3 tools/detector/train.py --sim build/bin/roadwork-sim --work /tmp/rw-train --out models
 
 1. renders the training set with `roadwork-sim render-dataset` (skipped with --data DIR...): the
-   suite scenarios except the held-out ones, the drives without roadwork, and random layouts
-   (rwdet/layouts.py) for more barrier rows, curves and closures on either side;
+   suite scenarios except the held-out ones, the drives without roadwork, random layouts
+   (rwdet/layouts.py) for more barrier rows, curves and closures on either side, and more
+   layouts all rendered at dusk and with rows of parked cars (the look-alikes of those drives);
 2. trains the small YOLO-style network (rwdet/model.py) with task-aligned assignment, CIoU + DFL
    loss, "don't care" regions on unlabelled roadwork objects, AdamW, cosine schedule over
    --steps and an EMA of the weights; <work>/resume.pt every 500 steps (--resume continues);
@@ -79,6 +80,18 @@ def render(sim, out, args):
     cmd = [sim, "render-dataset", "--out", out] + args
     log("rendering: " + " ".join(cmd))
     subprocess.run(cmd, check=True)
+
+
+def render_layouts(sim, work, name, count, seed, prefix, args, parked_rows=False):
+    """Writes `count` random layouts into <work>/<name> (kept for a later run) and renders them into
+    <work>/train_<name>; returns that folder."""
+    layout_dir, out = os.path.join(work, name), os.path.join(work, "train_" + name)
+    if not os.path.exists(os.path.join(out, "dataset.yaml")):
+        files = write_layouts(layout_dir, count, seed, validator(sim), log, prefix, parked_rows)
+    else:
+        files = sorted(os.path.join(layout_dir, f) for f in os.listdir(layout_dir) if f.endswith(".yaml"))
+    render(sim, out, ["--scenarios"] + files + args.split())
+    return out
 
 
 def render_split(sim, sites_dir, traps_dir, scenarios, site_args, trap_args):
@@ -283,6 +296,14 @@ def main():
     ap.add_argument("--layout-seed", type=int, default=7)
     ap.add_argument("--layout-render-args", default="--speeds 40,70 --every 7 --seed 13 --size full --background-fraction 0.6",
                     help="arguments for render-dataset of the random layouts")
+    ap.add_argument("--dusk-layouts", type=int, default=20,
+                    help="more random layouts, all rendered at dusk and with rows of parked cars at the kerb "
+                         "(0: none): dark tree lines against an orange sky, which the stock sky mix (15%% dusk) "
+                         "seldom shows, and car rears, which dusk panels are otherwise confused with")
+    ap.add_argument("--dusk-layout-seed", type=int, default=8)
+    ap.add_argument("--dusk-render-args",
+                    default="--speeds 40,70 --every 7 --seed 17 --size full --background-fraction 0.6 --sky-weights 0,0,1",
+                    help="arguments for render-dataset of the dusk layouts")
     ap.add_argument("--calib-render-args", default="--speeds 50 --every 9 --seed 31 --size full --background-fraction 0.6",
                     help="render-dataset arguments of the score-calibration set (training scenarios, another seed)")
     ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --seed 31 --size full",
@@ -327,14 +348,11 @@ def main():
             ap.error("give --sim (to render) or --data")
         train_dirs = render_split(a.sim, os.path.join(a.work, "train"), os.path.join(a.work, "traps"),
                                   suite(a.scenario_dir, holdout, False), a.render_args, a.trap_render_args)
-        if a.layouts:
-            layout_dir = os.path.join(a.work, "layouts")
-            if not os.path.exists(os.path.join(a.work, "train_layouts", "dataset.yaml")):
-                files = write_layouts(layout_dir, a.layouts, a.layout_seed, validator(a.sim), log)
-            else:
-                files = sorted(os.path.join(layout_dir, f) for f in os.listdir(layout_dir) if f.endswith(".yaml"))
-            train_dirs.append(os.path.join(a.work, "train_layouts"))
-            render(a.sim, train_dirs[-1], ["--scenarios"] + files + a.layout_render_args.split())
+        for count, seed, name, prefix, args, cars in (
+                (a.layouts, a.layout_seed, "layouts", "train_layout", a.layout_render_args, False),
+                (a.dusk_layouts, a.dusk_layout_seed, "dusk_layouts", "dusk_layout", a.dusk_render_args, True)):
+            if count:
+                train_dirs.append(render_layouts(a.sim, a.work, name, count, seed, prefix, args, cars))
     if a.val is not None:
         val_dirs = a.val
     elif a.sim:

@@ -283,6 +283,37 @@ class Layouts(unittest.TestCase):
                         self.assertTrue(ego > k if site["side"] == "right" else ego <= nr - k, p)
             self.assertIn("lane_closure", kinds)
 
+    def test_a_prefix_names_the_files_and_scenarios_and_keeps_the_draw(self):
+        import yaml
+        with tempfile.TemporaryDirectory() as d1, tempfile.TemporaryDirectory() as d2:
+            plain = write_layouts(d1, 3, 5, log=lambda *_: None)
+            dusk = write_layouts(d2, 3, 5, log=lambda *_: None, prefix="dusk_layout")
+            self.assertEqual([os.path.basename(p) for p in dusk], [f"dusk_layout_{i:03d}.yaml" for i in range(3)])
+            for p, q in zip(plain, dusk):
+                a, b = yaml.safe_load(open(p)), yaml.safe_load(open(q))
+                self.assertEqual(b["name"], os.path.basename(q)[:-5])
+                a.pop("name"), b.pop("name")
+                self.assertEqual(a, b)
+
+    def test_parked_rows_stand_at_the_kerb_away_from_the_sites(self):
+        import yaml
+        with tempfile.TemporaryDirectory() as d:
+            rows = 0
+            for p in write_layouts(d, 10, 8, log=lambda *_: None, parked_rows=True):
+                sc = yaml.safe_load(open(p))
+                main = sc["roads"][0]
+                lanes = (-main["lanes_right"] * main["lane_width"], main["lanes_left"] * main["lane_width"])
+                for x in sc.get("distractors", []):
+                    if x["class"] != "parked_car" or "from" not in x:
+                        continue
+                    rows += 1
+                    self.assertLess(x["from"], x["to"])
+                    self.assertTrue(x["d"] < lanes[0] or x["d"] > lanes[1], p)  # never in a lane
+                    for site in sc["sites"]:
+                        if "length" in site and site.get("road", "main") == "main":
+                            self.assertTrue(x["to"] < site["from"] - 20 or x["from"] > site["from"] + site["length"] + 20, p)
+            self.assertGreater(rows, 2)
+
 
 class Sampling(unittest.TestCase):
     def test_each_pass_covers_the_set_once_and_resumes_where_it_stopped(self):
