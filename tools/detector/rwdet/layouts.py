@@ -56,7 +56,7 @@ def _inline(v):
 
 def layout(rng, index, prefix="train_layout", parked_rows=False):
     """One random scenario (a dict in the scenario file's shape), named <prefix>_NNN; with
-    parked_rows, also one or two rows of parked cars at the kerb, away from the sites."""
+    parked_rows, also one to three rows of parked cars at the kerb, away from the sites."""
     u = lambda a, b: float(rng.uniform(a, b))  # noqa: E731
     style = str(rng.choice(["urban", "suburban", "rural", "motorway"], p=[0.4, 0.25, 0.15, 0.2]))
     motorway = style == "motorway"
