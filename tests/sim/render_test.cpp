@@ -30,6 +30,15 @@ std::unique_ptr<World> suite_world(const std::string& name, BuildOptions bo = {}
   return w;
 }
 
+// A fresh temp_dir/<folder> holding the scenario as <folder>/<file>; -> the folder.
+std::filesystem::path fresh_dir_with_scenario(const std::string& folder, const std::string& file, const char* text) {
+  const auto dir = std::filesystem::temp_directory_path() / folder;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / file) << text;
+  return dir;
+}
+
 bool same_truth(const TruthBoxes& a, const TruthBoxes& b) {
   if (a.items.size() != b.items.size()) return false;
   for (size_t i = 0; i < a.items.size(); ++i) {
@@ -197,11 +206,8 @@ TEST(Renderer, PanelStripesFallTowardsThePassSide) {
 }
 
 TEST(Dataset, WritesImagesLabelsAndIndex) {
-  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_dataset_test";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = fresh_dir_with_scenario("roadwork_sim_dataset_test", "red.yaml", kRedOnly);
   const std::string scen = (dir / "red.yaml").string();
-  std::ofstream(scen) << kRedOnly;
   DatasetOptions opt;
   opt.out_dir = (dir / "out").string();
   opt.scenarios = {scen};
@@ -252,11 +258,8 @@ std::map<std::string, std::vector<std::string>> read_label_files(const std::file
 // --sky-weights changes the sky of every drive and nothing else about it: the same frames and
 // labels, another sky in the index and in the pixels.
 TEST(Dataset, SkyWeightsChangeTheSkyOnly) {
-  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_dataset_sky_test";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = fresh_dir_with_scenario("roadwork_sim_dataset_sky_test", "red.yaml", kRedOnly);
   const std::string scen = (dir / "red.yaml").string();
-  std::ofstream(scen) << kRedOnly;
   DatasetOptions opt;
   opt.scenarios = {scen};
   opt.speeds_kmh = {50, 80};
@@ -305,11 +308,8 @@ sites:
 
 
 TEST(Dataset, LabelsWhatAnAnnotatorWouldBoxAtAnyOutputSize) {
-  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_dataset_rule_test";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const auto dir = fresh_dir_with_scenario("roadwork_sim_dataset_rule_test", "row.yaml", kRowBeside);
   const std::string scen = (dir / "row.yaml").string();
-  std::ofstream(scen) << kRowBeside;
   DatasetOptions opt;
   opt.scenarios = {scen};
   opt.speeds_kmh = {50};
