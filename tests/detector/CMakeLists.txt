@@ -23,6 +23,12 @@ roadwork_add_test(detector_eval_metrics_test LABEL detector
   SOURCES eval_metrics_test.cpp
   LIBRARIES roadwork_eval_detector_metrics)
 
+# `roadwork eval-detector` as users run it: renders two small sets with roadwork-sim first.
+roadwork_add_test(detector_eval_cli_test LABEL detector TIMEOUT 300
+  SOURCES eval_detector_cli_test.cpp
+  LIBRARIES nlohmann_json::nlohmann_json)
+add_dependencies(detector_eval_cli_test roadwork roadwork-eval-detector roadwork-sim roadwork_detector_yolo_opencv)
+
 # The real model in a whole graph (simulator + fusion + outputs): needs the plugins built.
 roadwork_add_test(detector_graph_test LABEL detector TIMEOUT 600
   SOURCES graph_real_model_test.cpp

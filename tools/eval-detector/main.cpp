@@ -42,7 +42,10 @@ const char* const kUsage =
     "               node itself runs at 0.001 so both reports come from one pass)\n"
     "  --iou X      IoU for a prediction to match a truth (default 0.3, as the paper's confusion\n"
     "               matrices; 0.5 is the stricter COCO-style match)\n"
-    "  --out DIR    writes DIR/eval_detector.json and DIR/f1_confidence.png (default out/eval-detector)\n";
+    "  --out DIR    writes DIR/eval_detector.json and DIR/f1_confidence.png (default out/eval-detector)\n"
+    "\n"
+    "Frames whose frames.jsonl record names their drive's sky (clear, overcast, dusk) are also\n"
+    "reported per sky at the class thresholds.\n";
 
 const char* const kThresholdOption[kNumClasses] = {"threshold_barrier", "threshold_traffic_cone",
                                                    "threshold_panel_pass_left", "threshold_panel_pass_right"};
@@ -50,8 +53,15 @@ const char* const kThresholdOption[kNumClasses] = {"threshold_barrier", "thresho
 struct Frame {
   std::string name;
   std::string image;
+  std::string sky;  // the drive's sky from frames.jsonl; empty where the set does not say
   evaldet::GroundTruth truth;
 };
+
+bool parse_double(const std::string& s, double* out) {
+  char* end = nullptr;
+  *out = std::strtod(s.c_str(), &end);
+  return !s.empty() && end && *end == '\0' && std::isfinite(*out);
+}
 
 bool read_labels(const std::string& path, int w, int h, evaldet::GroundTruth* gt) {
   std::ifstream f(path);
@@ -116,6 +126,7 @@ bool load_set(const std::string& dir, std::vector<Frame>* frames, std::string* e
     if (rec != records.end()) {
       w = rec->second.value("image_width", 0);
       h = rec->second.value("image_height", 0);
+      if (rec->second.contains("sky") && rec->second["sky"].is_string()) f.sky = rec->second["sky"].get<std::string>();
     }
     if (w <= 0 || h <= 0) {
       const cv::Mat full = cv::imread(f.image);
@@ -175,6 +186,20 @@ void print_report(const std::string& title, const evaldet::Matrix& m, std::ostre
   }
 }
 
+// Precision / recall per class and sky, one row per sky: the conditions a model is weakest in.
+void print_by_sky(const std::map<std::string, std::pair<long, evaldet::Matrix>>& by_sky, std::ostream& os) {
+  os << "\nat the class thresholds, by sky (precision / recall)\n  " << std::left << std::setw(10) << "sky" << std::right
+     << std::setw(8) << "frames";
+  for (int c = 0; c < kNumClasses; ++c) os << std::setw(20) << class_name(c);
+  os << "\n";
+  for (const auto& [sky, entry] : by_sky) {
+    const auto r = evaldet::metrics(entry.second);
+    os << "  " << std::left << std::setw(10) << sky << std::right << std::setw(8) << entry.first;
+    for (int c = 0; c < kNumClasses; ++c) os << std::setw(20) << (fmt(r[c].precision) + " / " + fmt(r[c].recall));
+    os << "\n";
+  }
+}
+
 nlohmann::json report_json(const evaldet::Matrix& m, const std::array<float, kNumClasses>& thr) {
   const auto r = evaldet::metrics(m);
   nlohmann::json j;
@@ -190,7 +215,7 @@ nlohmann::json report_json(const evaldet::Matrix& m, const std::array<float, kNu
   return j;
 }
 
-void draw_curves(const std::vector<double>& conf, const std::vector<std::array<double, kNumClasses>>& f1,
+bool draw_curves(const std::vector<double>& conf, const std::vector<std::array<double, kNumClasses>>& f1,
                  const std::array<float, kNumClasses>& thr, const std::array<bool, kNumClasses>& has_truth,
                  const std::string& path) {
   const int W = 960, H = 640, L = 80, R = 220, T = 50, B = 70;
@@ -222,7 +247,12 @@ void draw_curves(const std::vector<double>& conf, const std::vector<std::array<d
     cv::putText(img, class_name(c), lp + cv::Point(38, 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   cv::putText(img, "o = class threshold", cv::Point(W - R + 15, T + 20 + 28 * legend), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
-  cv::imwrite(path, img);
+  // Written beside the target and renamed, so a reader never sees half a PNG.
+  const std::string tmp = path + ".tmp.png";
+  if (!cv::imwrite(tmp, img)) return false;
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  return !ec;
 }
 
 }  // namespace
@@ -246,8 +276,21 @@ int main(int argc, char** argv) {
     else if (a == "--type") type = value("a node type");
     else if (a == "--model") model = value("a file");
     else if (a == "--out") out_dir = value("a folder");
-    else if (a == "--iou") iou = std::stod(value("a number"));
-    else if (a == "--limit") limit = std::stol(value("a count"));
+    else if (a == "--iou") {
+      const std::string v = value("a number");
+      if (!parse_double(v, &iou)) {
+        std::cerr << "eval-detector: --iou expects a number in (0, 1], got '" << v << "'\n";
+        return 2;
+      }
+    } else if (a == "--limit") {
+      const std::string v = value("a count");
+      double n = 0;
+      if (!parse_double(v, &n) || n < 1 || n != std::floor(n)) {
+        std::cerr << "eval-detector: --limit expects a whole number of frames >= 1, got '" << v << "'\n";
+        return 2;
+      }
+      limit = static_cast<long>(n);
+    }
     else if (a == "--set") {
       const std::string kv = value("OPTION=VALUE");
       const auto eq = kv.find('=');
@@ -287,7 +330,14 @@ int main(int argc, char** argv) {
   std::array<float, kNumClasses> thr{{0.75f, 0.70f, 0.70f, 0.70f}};
   testing::OptionStrings options = sets;
   for (int c = 0; c < kNumClasses; ++c) {
-    if (auto it = sets.find(kThresholdOption[c]); it != sets.end()) thr[c] = std::stof(it->second);
+    if (auto it = sets.find(kThresholdOption[c]); it != sets.end()) {
+      double v = 0;
+      if (!parse_double(it->second, &v) || v < 0 || v > 1) {
+        std::cerr << "eval-detector: --set " << it->first << " expects a confidence in [0, 1], got '" << it->second << "'\n";
+        return 2;
+      }
+      thr[c] = static_cast<float>(v);
+    }
     options[kThresholdOption[c]] = "0.001";
   }
   if (!model.empty()) options["model"] = model;
@@ -302,6 +352,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < kSteps; ++i) conf[i] = i / 100.0;
   std::vector<evaldet::Matrix> curve(kSteps, evaldet::Matrix{});
   evaldet::Matrix at_thr{}, at_min{};
+  std::map<std::string, std::pair<long, evaldet::Matrix>> by_sky;  // sky -> (frames, matrix at the class thresholds)
   std::array<long, kNumClasses> truths{};
   double infer_s = 0.0;
   long background = 0;
@@ -332,7 +383,13 @@ int main(int argc, char** argv) {
     if (gt.objects.empty()) ++background;
     for (const auto& [c, b] : gt.objects) ++truths[c];
     evaldet::accumulate(det->items, gt, iou, &at_min);
-    evaldet::accumulate(evaldet::above(det->items, thr), gt, iou, &at_thr);
+    const auto kept = evaldet::above(det->items, thr);
+    evaldet::accumulate(kept, gt, iou, &at_thr);
+    if (!frames[i].sky.empty()) {
+      auto& [n, m] = by_sky[frames[i].sky];
+      ++n;
+      evaldet::accumulate(kept, gt, iou, &m);
+    }
     for (int k = 0; k < kSteps; ++k) {
       const float v = static_cast<float>(std::max(conf[k], 0.001));
       evaldet::accumulate(evaldet::above(det->items, {v, v, v, v}), gt, iou, &curve[k]);
@@ -351,6 +408,7 @@ int main(int argc, char** argv) {
                    fmt(thr[2], 2) + ", pass_right " + fmt(thr[3], 2) + ")",
                at_thr, os);
   print_report("at confidence 0.001", at_min, os);
+  if (!by_sky.empty()) print_by_sky(by_sky, os);
 
   std::vector<std::array<double, kNumClasses>> f1(kSteps);
   nlohmann::json curves = nlohmann::json::object();
@@ -385,6 +443,10 @@ int main(int argc, char** argv) {
   for (int c = 0; c < kNumClasses; ++c) j["truths"][class_name(c)] = truths[c];
   j["at_class_thresholds"] = report_json(at_thr, thr);
   j["at_0.001"] = report_json(at_min, {0.001f, 0.001f, 0.001f, 0.001f});
+  for (const auto& [sky, entry] : by_sky) {
+    j["at_class_thresholds_by_sky"][sky] = report_json(entry.second, thr);
+    j["at_class_thresholds_by_sky"][sky]["frames"] = entry.first;
+  }
   j["f1_confidence"] = {{"confidence", conf}, {"classes", curves}};
   const fs::path json_path = fs::path(out_dir) / "eval_detector.json";
   {
@@ -396,10 +458,17 @@ int main(int argc, char** argv) {
     }
   }
   fs::rename(json_path.string() + ".tmp", json_path, ec);
+  if (ec) {
+    std::cerr << "eval-detector: cannot write " << json_path << ": " << ec.message() << "\n";
+    return 1;
+  }
   std::array<bool, kNumClasses> has{};
   for (int c = 0; c < kNumClasses; ++c) has[c] = truths[c] > 0;
   const fs::path png = fs::path(out_dir) / "f1_confidence.png";
-  draw_curves(conf, f1, thr, has, png.string());
+  if (!draw_curves(conf, f1, thr, has, png.string())) {
+    std::cerr << "eval-detector: cannot write " << png << "\n";
+    return 1;
+  }
   os << "  wrote " << json_path.string() << " and " << png.string() << "\n";
   return 0;
 }

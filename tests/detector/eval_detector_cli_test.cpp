@@ -1,0 +1,127 @@
+// `roadwork eval-detector` end to end: two small sets rendered by roadwork-sim (one all clear,
+// one all dusk), scored with the embedded model. The report's counts must add up (per class,
+// per sky, against the labels on disk) and bad arguments must exit 2 with a message.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace roadwork::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBin = std::string(ROADWORK_BINARY_DIR) + "/bin/";
+const fs::path kDir = fs::path(ROADWORK_BINARY_DIR) / "tests" / "detector" / "eval_cli";
+
+struct ToolRun {
+  int rc = -1;
+  std::string text;  // stdout and stderr together
+};
+
+ToolRun run(const std::string& args) {
+  const std::string log = (kDir / "log.txt").string();
+  const int rc = std::system((kBin + "roadwork " + args + " > " + log + " 2>&1").c_str());
+  ToolRun r;
+  r.rc = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::stringstream ss;
+  ss << std::ifstream(log).rdbuf();
+  r.text = ss.str();
+  return r;
+}
+
+// Labelled objects per class in a set's YOLO label files.
+std::array<long, 4> label_counts(const fs::path& set) {
+  std::array<long, 4> n{};
+  for (const auto& e : fs::directory_iterator(set / "labels")) {
+    std::ifstream f(e.path());
+    int c;
+    double x, y, w, h;
+    while (f >> c >> x >> y >> w >> h) ++n.at(static_cast<std::size_t>(c));
+  }
+  return n;
+}
+
+class EvalDetectorCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(kDir);
+    fs::create_directories(kDir);
+    const std::string scenario = std::string(ROADWORK_SOURCE_DIR) + "/scenarios/urban_lane_closure.yaml";
+    for (const auto& [name, weights] : {std::pair<std::string, std::string>{"clear", "1,0,0"}, {"dusk", "0,0,1"}}) {
+      const std::string cmd = kBin + "roadwork-sim render-dataset --out " + (kDir / name).string() + " --scenarios " +
+                              scenario + " --speeds 50 --every 12 --seed 5 --size 640x352 --sky-weights " + weights +
+                              " > " + (kDir / (name + ".log")).string() + " 2>&1";
+      ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    }
+  }
+};
+
+TEST_F(EvalDetectorCli, CountsAddUpOverallAndPerSky) {
+  const fs::path out = kDir / "report";
+  const ToolRun r = run("eval-detector --model " + std::string(ROADWORK_SOURCE_DIR) + "/models/roadwork_yolo.onnx --data " +
+                    (kDir / "clear").string() + " --data " + (kDir / "dusk").string() + " --out " + out.string());
+  ASSERT_EQ(r.rc, 0) << r.text;
+  EXPECT_NE(r.text.find("by sky"), std::string::npos) << r.text;
+
+  std::ifstream f(out / "eval_detector.json");
+  const auto j = nlohmann::json::parse(f);
+  const auto clear = label_counts(kDir / "clear"), dusk = label_counts(kDir / "dusk");
+  const char* const names[] = {"barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"};
+  long barriers = 0;
+  for (int c = 0; c < 4; ++c) {
+    const auto& all = j["at_class_thresholds"]["classes"][names[c]];
+    EXPECT_EQ(j["truths"][names[c]].get<long>(), clear[c] + dusk[c]) << names[c];
+    EXPECT_EQ(all["tp"].get<long>() + all["fn"].get<long>(), clear[c] + dusk[c]) << names[c];
+    const auto& by = j["at_class_thresholds_by_sky"];
+    ASSERT_TRUE(by.contains("clear") && by.contains("dusk")) << by.dump();
+    EXPECT_EQ(by.size(), 2u) << "each set holds one sky only";
+    const auto& cc = by["clear"]["classes"][names[c]];
+    const auto& dc = by["dusk"]["classes"][names[c]];
+    EXPECT_EQ(cc["tp"].get<long>() + cc["fn"].get<long>(), clear[c]) << names[c];
+    EXPECT_EQ(dc["tp"].get<long>() + dc["fn"].get<long>(), dusk[c]) << names[c];
+    EXPECT_EQ(cc["tp"].get<long>() + dc["tp"].get<long>(), all["tp"].get<long>()) << names[c];
+    EXPECT_EQ(cc["fp"].get<long>() + dc["fp"].get<long>(), all["fp"].get<long>()) << names[c];
+    barriers += clear[c] + dusk[c];
+  }
+  EXPECT_GT(barriers, 20) << "the drive passes a lane closure: the sets must hold roadwork objects";
+  long frames = 0;
+  for (const auto& [sky, rep] : j["at_class_thresholds_by_sky"].items()) frames += rep["frames"].get<long>();
+  EXPECT_EQ(frames, j["frames"].get<long>());
+  // The shipped model finds most of the closure's objects in clear weather.
+  const auto& cb = j["at_class_thresholds_by_sky"]["clear"]["classes"]["barrier"];
+  EXPECT_GE(cb["recall"].get<double>(), 0.5) << cb.dump();
+  EXPECT_TRUE(fs::is_regular_file(out / "f1_confidence.png"));
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
+}
+
+TEST_F(EvalDetectorCli, BadArgumentsExitTwoAndSayWhatIsExpected) {
+  const std::string data = " --data " + (kDir / "clear").string() + " --out " + (kDir / "bad").string();
+  const std::pair<std::string, std::string> cases[] = {
+      {"--iou abc" + data, "--iou expects a number in (0, 1]"},
+      {"--iou 1.5" + data, "--iou must be in (0, 1]"},
+      {"--limit 0" + data, "--limit expects a whole number of frames >= 1"},
+      {"--limit 2.5" + data, "--limit expects a whole number of frames >= 1"},
+      {"--set threshold_barrier=high" + data, "threshold_barrier expects a confidence in [0, 1]"},
+      {"--set threshold_cone" + data, "--set expects OPTION=VALUE"},
+      {"--data " + (kDir / "missing").string(), "no images/ folder"},
+      {"--frobnicate" + data, "unknown argument '--frobnicate'"},
+  };
+  for (const auto& [args, message] : cases) {
+    const ToolRun r = run("eval-detector " + args);
+    EXPECT_EQ(r.rc, 2) << args << "\n" << r.text;
+    EXPECT_NE(r.text.find(message), std::string::npos) << args << "\n" << r.text;
+  }
+  EXPECT_FALSE(fs::exists(kDir / "bad")) << "nothing is written on a usage error";
+}
+
+}  // namespace
+}  // namespace roadwork::test
