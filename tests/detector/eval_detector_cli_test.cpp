@@ -123,5 +123,29 @@ TEST_F(EvalDetectorCli, BadArgumentsExitTwoAndSayWhatIsExpected) {
   EXPECT_FALSE(fs::exists(kDir / "bad")) << "nothing is written on a usage error";
 }
 
+TEST_F(EvalDetectorCli, MalformedTruthRecordIsAnErrorNotACrash) {
+  // A copy of the clear set whose first frames.jsonl record has a three-number box.
+  const fs::path set = kDir / "malformed";
+  fs::remove_all(set);
+  fs::copy(kDir / "clear", set, fs::copy_options::recursive);
+  std::ifstream in(kDir / "clear" / "frames.jsonl");
+  std::ofstream out(set / "frames.jsonl");
+  std::string line;
+  bool broken = false;
+  while (std::getline(in, line)) {
+    auto j = nlohmann::json::parse(line);
+    if (!broken && !j["truth"].empty()) {
+      j["truth"][0]["box"] = {1, 2, 3};
+      broken = true;
+    }
+    out << j.dump() << "\n";
+  }
+  out.close();
+  ASSERT_TRUE(broken);
+  const ToolRun r = run("eval-detector --data " + set.string() + " --out " + (kDir / "bad").string());
+  EXPECT_EQ(r.rc, 2) << r.text;
+  EXPECT_NE(r.text.find("frames.jsonl: a record's fields have the wrong type or shape"), std::string::npos) << r.text;
+}
+
 }  // namespace
 }  // namespace roadwork::test

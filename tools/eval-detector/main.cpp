@@ -83,14 +83,14 @@ void add_ignores(const nlohmann::json& truth, double sx, double sy, evaldet::Gro
   for (const auto& t : truth) {
     if (t.value("class_id", -1) < 0) continue;
     const auto& b = t.at("box");
-    const Box box{b[0].get<double>() * sx, b[1].get<double>() * sy, b[2].get<double>() * sx, b[3].get<double>() * sy};
+    const Box box{b.at(0).get<double>() * sx, b.at(1).get<double>() * sy, b.at(2).get<double>() * sx, b.at(3).get<double>() * sy};  // at(): a short box throws
     bool labelled = false;
     for (const auto& [c, l] : gt->objects) labelled = labelled || geometry::iou(box, l) > 0.9;
     if (!labelled) gt->ignore.push_back(box);
   }
 }
 
-bool load_set(const std::string& dir, std::vector<Frame>* frames, std::string* err) {
+bool load_set_records(const std::string& dir, std::vector<Frame>* frames, std::string* err) {
   const fs::path root(dir);
   if (!fs::is_directory(root / "images")) {
     *err = dir + ": no images/ folder (expected a roadwork-sim render-dataset output)";
@@ -156,6 +156,17 @@ bool load_set(const std::string& dir, std::vector<Frame>* frames, std::string* e
     return false;
   }
   return true;
+}
+
+// A frames.jsonl record with fields of the wrong type (a string width, a box of three numbers)
+// is bad input like any other: a message, not an uncaught exception.
+bool load_set(const std::string& dir, std::vector<Frame>* frames, std::string* err) {
+  try {
+    return load_set_records(dir, frames, err);
+  } catch (const nlohmann::json::exception& e) {
+    *err = (fs::path(dir) / "frames.jsonl").string() + ": a record's fields have the wrong type or shape (" + e.what() + ")";
+    return false;
+  }
 }
 
 std::string fmt(double v, int prec = 3) {
