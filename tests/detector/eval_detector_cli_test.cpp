@@ -1,6 +1,7 @@
 // `roadwork eval-detector` end to end: two small sets rendered by roadwork-sim (one all clear,
 // one all dusk), scored with the embedded model. The report's counts must add up (per class,
-// per sky, against the labels on disk) and bad arguments must exit 2 with a message.
+// per sky, per distance band, against the labels on disk) and bad input must exit 2 with a
+// message.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -92,6 +93,16 @@ TEST_F(EvalDetectorCli, CountsAddUpOverallAndPerSky) {
     barriers += clear[c] + dusk[c];
   }
   EXPECT_GT(barriers, 20) << "the drive passes a lane closure: the sets must hold roadwork objects";
+  // Every label of a rendered set knows its distance: the bands hold them all.
+  for (int c = 0; c < 4; ++c) {
+    long in_bands = 0, hits = 0;
+    for (const auto& band : j["recall_by_distance"]["classes"][names[c]]) {
+      in_bands += band["truths"].get<long>();
+      hits += band["hits"].get<long>();
+    }
+    EXPECT_EQ(in_bands, clear[c] + dusk[c]) << names[c];
+    EXPECT_EQ(hits, j["at_class_thresholds"]["classes"][names[c]]["tp"].get<long>()) << names[c];
+  }
   long frames = 0;
   for (const auto& [sky, rep] : j["at_class_thresholds_by_sky"].items()) frames += rep["frames"].get<long>();
   EXPECT_EQ(frames, j["frames"].get<long>());

@@ -75,5 +75,32 @@ TEST(EvalMetrics, ThresholdsPerClass) {
   EXPECT_EQ(kept[1].class_id, kTrafficCone);
 }
 
+TEST(EvalMetrics, RecallByDistanceCountsHitsOfTheRightClassPerBand) {
+  GroundTruth gt;
+  gt.objects = {{kBarrier, Box{0, 0, 100, 50}},        // 8 m, found
+                {kBarrier, Box{200, 0, 210, 10}},       // 10 m exactly: still the first band, missed
+                {kPanelPassLeft, Box{300, 0, 306, 30}},  // 45 m, found as pass-right: not a hit
+                {kPanelPassLeft, Box{400, 0, 406, 30}},  // 49 m, found
+                {kBarrier, Box{500, 0, 510, 10}},       // 70 m: beyond the last band, not counted
+                {kBarrier, Box{600, 0, 610, 10}}};      // distance unknown: not counted
+  gt.distance_m = {8.0, 10.0, 45.0, 49.0, 70.0, -1.0};
+  const std::vector<Detection> preds = {det(kBarrier, 0.9f, Box{0, 0, 100, 50}), det(kPanelPassRight, 0.9f, Box{300, 0, 306, 30}),
+                                        det(kPanelPassLeft, 0.9f, Box{400, 0, 406, 30}), det(kBarrier, 0.9f, Box{600, 0, 610, 10})};
+  Matrix m{};
+  std::vector<int> matched;
+  accumulate(preds, gt, 0.5, &m, &matched);
+  EXPECT_EQ(matched, (std::vector<int>{kBarrier, -1, kPanelPassRight, kPanelPassLeft, -1, kBarrier}));
+  DistanceBands bands({10, 20, 30, 40, 50});
+  bands.add(gt, matched);
+  EXPECT_EQ(bands.truths[0][kBarrier], 2);
+  EXPECT_EQ(bands.hits[0][kBarrier], 1);
+  EXPECT_EQ(bands.truths[4][kPanelPassLeft], 2);
+  EXPECT_EQ(bands.hits[4][kPanelPassLeft], 1);
+  long all = 0;
+  for (const auto& row : bands.truths)
+    for (long n : row) all += n;
+  EXPECT_EQ(all, 4) << "70 m and unknown distances fall outside the bands";
+}
+
 }  // namespace
 }  // namespace roadwork::evaldet

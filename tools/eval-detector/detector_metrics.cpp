@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <tuple>
+#include <utility>
 
 #include <roadwork/geometry.h>
 
 namespace roadwork::evaldet {
 
-void accumulate(const std::vector<Detection>& preds, const GroundTruth& truth, double iou_threshold, Matrix* m) {
+void accumulate(const std::vector<Detection>& preds, const GroundTruth& truth, double iou_threshold, Matrix* m,
+                std::vector<int>* matched_class) {
+  if (matched_class) matched_class->assign(truth.objects.size(), -1);
   std::vector<std::tuple<double, int, int>> pairs;  // iou, pred, truth
   for (std::size_t p = 0; p < preds.size(); ++p)
     for (std::size_t t = 0; t < truth.objects.size(); ++t) {
@@ -20,6 +23,7 @@ void accumulate(const std::vector<Detection>& preds, const GroundTruth& truth, d
     if (pred_used[p] || truth_used[t]) continue;
     pred_used[p] = truth_used[t] = 1;
     (*m)[preds[p].class_id][truth.objects[t].first] += 1;
+    if (matched_class) (*matched_class)[t] = preds[p].class_id;
   }
   for (std::size_t t = 0; t < truth.objects.size(); ++t)
     if (!truth_used[t]) (*m)[kBackground][truth.objects[t].first] += 1;
@@ -28,6 +32,22 @@ void accumulate(const std::vector<Detection>& preds, const GroundTruth& truth, d
     bool ignored = false;
     for (const Box& b : truth.ignore) ignored = ignored || geometry::iou(preds[p].box, b) >= iou_threshold;
     if (!ignored) (*m)[preds[p].class_id][kBackground] += 1;
+  }
+}
+
+DistanceBands::DistanceBands(std::vector<double> upper)
+    : upper_m(std::move(upper)), truths(upper_m.size(), std::array<long, kNumClasses>{}), hits(truths) {}
+
+void DistanceBands::add(const GroundTruth& truth, const std::vector<int>& matched_class) {
+  for (std::size_t t = 0; t < truth.objects.size(); ++t) {
+    const double d = t < truth.distance_m.size() ? truth.distance_m[t] : -1.0;
+    if (d < 0) continue;
+    const auto band = std::lower_bound(upper_m.begin(), upper_m.end(), d);  // first upper bound >= d
+    if (band == upper_m.end()) continue;
+    const auto k = static_cast<std::size_t>(band - upper_m.begin());
+    const int c = truth.objects[t].first;
+    ++truths[k][c];
+    if (t < matched_class.size() && matched_class[t] == c) ++hits[k][c];
   }
 }
 

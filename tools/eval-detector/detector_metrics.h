@@ -16,6 +16,7 @@ using Matrix = std::array<std::array<long, kNumClasses + 1>, kNumClasses + 1>;  
 
 struct GroundTruth {
   std::vector<std::pair<int, Box>> objects;  // labelled roadwork objects (class, box)
+  std::vector<double> distance_m;            // per object: camera distance from the set's truth; < 0 unknown
   std::vector<Box> ignore;                   // roadwork objects not labelled (too far, hidden, tiny)
 };
 
@@ -38,7 +39,19 @@ struct Summary {
 // [pred class][true class]; an unpaired truth at [background][class]; an unpaired prediction at
 // [class][background] unless it overlaps an ignored object by iou_threshold (then it is not
 // counted: detecting a roadwork object 60 m away is not a false positive).
-void accumulate(const std::vector<Detection>& predictions, const GroundTruth& truth, double iou_threshold, Matrix* m);
+// With `matched_class`, each truth's entry is set to the class of the prediction paired with it,
+// or -1 when none is (a hit when it equals the truth's class).
+void accumulate(const std::vector<Detection>& predictions, const GroundTruth& truth, double iou_threshold, Matrix* m,
+                std::vector<int>* matched_class = nullptr);
+
+// Recall per class in camera-distance bands: where along the 50 m a detector loses objects.
+struct DistanceBands {
+  std::vector<double> upper_m;                             // band k covers (upper_m[k-1], upper_m[k]]
+  std::vector<std::array<long, kNumClasses>> truths, hits;  // per band
+  explicit DistanceBands(std::vector<double> upper);
+  // Adds one image's truths (objects of unknown distance are skipped) with accumulate()'s pairing.
+  void add(const GroundTruth& truth, const std::vector<int>& matched_class);
+};
 
 // Per-class metrics of a confusion matrix. accuracy = (TP + TN) / (TP + TN + FP + FN), TN being
 // every event with neither prediction nor truth of that class.

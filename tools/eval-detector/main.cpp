@@ -44,8 +44,9 @@ const char* const kUsage =
     "               matrices; 0.5 is the stricter COCO-style match)\n"
     "  --out DIR    writes DIR/eval_detector.json and DIR/f1_confidence.png (default out/eval-detector)\n"
     "\n"
-    "Frames whose frames.jsonl record names their drive's sky (clear, overcast, dusk) are also\n"
-    "reported per sky at the class thresholds.\n";
+    "At the class thresholds the report also gives recall per 10 m of camera distance (from the\n"
+    "objects' truth in frames.jsonl) and, where frames.jsonl names each drive's sky (clear,\n"
+    "overcast, dusk), precision and recall per sky.\n";
 
 const char* const kThresholdOption[kNumClasses] = {"threshold_barrier", "threshold_traffic_cone",
                                                    "threshold_panel_pass_left", "threshold_panel_pass_right"};
@@ -78,14 +79,21 @@ bool read_labels(const std::string& path, int w, int h, evaldet::GroundTruth* gt
   return true;
 }
 
-// Roadwork objects in the full truth that carry no label become ignore regions.
-void add_ignores(const nlohmann::json& truth, double sx, double sy, evaldet::GroundTruth* gt) {
+// Roadwork objects in the full truth that carry no label become ignore regions; a labelled one
+// lends its label its camera distance.
+void add_truth(const nlohmann::json& truth, double sx, double sy, evaldet::GroundTruth* gt) {
+  gt->distance_m.assign(gt->objects.size(), -1.0);
   for (const auto& t : truth) {
-    if (t.value("class_id", -1) < 0) continue;
-    const auto& b = t.at("box");
-    const Box box{b.at(0).get<double>() * sx, b.at(1).get<double>() * sy, b.at(2).get<double>() * sx, b.at(3).get<double>() * sy};  // at(): a short box throws
+    const int cls = t.value("class_id", -1);
+    if (cls < 0) continue;
+    const auto& b = t.at("box");  // at(): a short box throws rather than reads past its end
+    const Box box{b.at(0).get<double>() * sx, b.at(1).get<double>() * sy, b.at(2).get<double>() * sx, b.at(3).get<double>() * sy};
     bool labelled = false;
-    for (const auto& [c, l] : gt->objects) labelled = labelled || geometry::iou(box, l) > 0.9;
+    for (std::size_t k = 0; k < gt->objects.size(); ++k) {
+      if (geometry::iou(box, gt->objects[k].second) <= 0.9) continue;
+      labelled = true;
+      if (gt->objects[k].first == cls) gt->distance_m[k] = t.value("distance", -1.0);
+    }
     if (!labelled) gt->ignore.push_back(box);
   }
 }
@@ -143,7 +151,7 @@ bool load_set_records(const std::string& dir, std::vector<Frame>* frames, std::s
     }
     if (rec != records.end() && rec->second.contains("truth")) {
       const double tw = rec->second.value("truth_image_width", w), th = rec->second.value("truth_image_height", h);
-      add_ignores(rec->second["truth"], w / tw, h / th, &f.truth);
+      add_truth(rec->second["truth"], w / tw, h / th, &f.truth);
     } else if (std::ifstream ig(root / "ignore" / (f.name + ".txt")); ig) {
       evaldet::GroundTruth tmp;
       read_labels((root / "ignore" / (f.name + ".txt")).string(), w, h, &tmp);
@@ -209,6 +217,37 @@ void print_by_sky(const std::map<std::string, std::pair<long, evaldet::Matrix>>&
     for (int c = 0; c < kNumClasses; ++c) os << std::setw(20) << (fmt(r[c].precision) + " / " + fmt(r[c].recall));
     os << "\n";
   }
+}
+
+// Recall per class and 10 m band at the class thresholds: where along the 50 m objects are lost.
+void print_by_distance(const evaldet::DistanceBands& bands, std::ostream& os) {
+  os << "\nrecall at the class thresholds, by distance (recall (truths))\n  " << std::left << std::setw(10) << "distance"
+     << std::right;
+  for (int c = 0; c < kNumClasses; ++c) os << std::setw(20) << class_name(c);
+  os << "\n";
+  for (std::size_t k = 0; k < bands.upper_m.size(); ++k) {
+    const double lo = k ? bands.upper_m[k - 1] : 0.0;
+    os << "  " << std::left << std::setw(10) << (fmt(lo, 0) + "-" + fmt(bands.upper_m[k], 0) + " m") << std::right;
+    for (int c = 0; c < kNumClasses; ++c) {
+      const long n = bands.truths[k][c];
+      os << std::setw(20) << (fmt(n ? static_cast<double>(bands.hits[k][c]) / n : evaldet::kUndefined) + " (" + std::to_string(n) + ")");
+    }
+    os << "\n";
+  }
+}
+
+nlohmann::json bands_json(const evaldet::DistanceBands& bands) {
+  nlohmann::json j;
+  j["upper_m"] = bands.upper_m;
+  for (int c = 0; c < kNumClasses; ++c) {
+    auto& rows = j["classes"][class_name(c)];
+    rows = nlohmann::json::array();
+    for (std::size_t k = 0; k < bands.upper_m.size(); ++k) {
+      const long n = bands.truths[k][c], h = bands.hits[k][c];
+      rows.push_back({{"truths", n}, {"hits", h}, {"recall", num(n ? static_cast<double>(h) / n : evaldet::kUndefined)}});
+    }
+  }
+  return j;
 }
 
 nlohmann::json report_json(const evaldet::Matrix& m, const std::array<float, kNumClasses>& thr) {
@@ -364,6 +403,8 @@ int main(int argc, char** argv) {
   std::vector<evaldet::Matrix> curve(kSteps, evaldet::Matrix{});
   evaldet::Matrix at_thr{}, at_min{};
   std::map<std::string, std::pair<long, evaldet::Matrix>> by_sky;  // sky -> (frames, matrix at the class thresholds)
+  evaldet::DistanceBands bands({10, 20, 30, 40, 50});
+  std::vector<int> matched;
   std::array<long, kNumClasses> truths{};
   double infer_s = 0.0;
   long background = 0;
@@ -395,7 +436,8 @@ int main(int argc, char** argv) {
     for (const auto& [c, b] : gt.objects) ++truths[c];
     evaldet::accumulate(det->items, gt, iou, &at_min);
     const auto kept = evaldet::above(det->items, thr);
-    evaldet::accumulate(kept, gt, iou, &at_thr);
+    evaldet::accumulate(kept, gt, iou, &at_thr, &matched);
+    bands.add(gt, matched);
     if (!frames[i].sky.empty()) {
       auto& [n, m] = by_sky[frames[i].sky];
       ++n;
@@ -420,6 +462,10 @@ int main(int argc, char** argv) {
                at_thr, os);
   print_report("at confidence 0.001", at_min, os);
   if (!by_sky.empty()) print_by_sky(by_sky, os);
+  long with_distance = 0;
+  for (const auto& row : bands.truths)
+    for (long n : row) with_distance += n;
+  if (with_distance > 0) print_by_distance(bands, os);
 
   std::vector<std::array<double, kNumClasses>> f1(kSteps);
   nlohmann::json curves = nlohmann::json::object();
@@ -454,6 +500,7 @@ int main(int argc, char** argv) {
   for (int c = 0; c < kNumClasses; ++c) j["truths"][class_name(c)] = truths[c];
   j["at_class_thresholds"] = report_json(at_thr, thr);
   j["at_0.001"] = report_json(at_min, {0.001f, 0.001f, 0.001f, 0.001f});
+  if (with_distance > 0) j["recall_by_distance"] = bands_json(bands);
   for (const auto& [sky, entry] : by_sky) {
     j["at_class_thresholds_by_sky"][sky] = report_json(entry.second, thr);
     j["at_class_thresholds_by_sky"][sky]["frames"] = entry.first;
