@@ -4,6 +4,7 @@
 // message.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdlib>
@@ -20,7 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kBin = std::string(ROADWORK_BINARY_DIR) + "/bin/";
-const fs::path kDir = fs::path(ROADWORK_BINARY_DIR) / "tests" / "detector" / "eval_cli";
+// One folder per test process: CTest runs each test in a process of its own, in parallel.
+const fs::path kDir = fs::path(ROADWORK_BINARY_DIR) / "tests" / "detector" / ("eval_cli_" + std::to_string(getpid()));
 
 struct ToolRun {
   int rc = -1;
@@ -50,9 +52,10 @@ std::array<long, 4> label_counts(const fs::path& set) {
   return n;
 }
 
-class EvalDetectorCli : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
+// Renders the two sets once per process. Done from SetUp, not SetUpTestSuite: a failure there
+// would show as skipped tests rather than failed ones.
+std::string render_sets() {
+  static const std::string error = [] {
     fs::remove_all(kDir);
     fs::create_directories(kDir);
     const std::string scenario = std::string(ROADWORK_SOURCE_DIR) + "/scenarios/urban_lane_closure.yaml";
@@ -60,8 +63,18 @@ class EvalDetectorCli : public ::testing::Test {
       const std::string cmd = kBin + "roadwork-sim render-dataset --out " + (kDir / name).string() + " --scenarios " +
                               scenario + " --speeds 50 --every 12 --seed 5 --size 640x352 --sky-weights " + weights +
                               " > " + (kDir / (name + ".log")).string() + " 2>&1";
-      ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+      if (std::system(cmd.c_str()) != 0) return "failed: " + cmd;
     }
+    return std::string();
+  }();
+  return error;
+}
+
+class EvalDetectorCli : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_EQ(render_sets(), ""); }
+  static void TearDownTestSuite() {
+    if (!std::getenv("ROADWORK_KEEP_TEST_OUTPUT")) fs::remove_all(kDir);
   }
 };
 
