@@ -49,8 +49,8 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), 
 # Scenarios of the suite the model never sees in training (the evaluation's unseen drives).
 HOLDOUT = ("left_lane_closure", "curve_barrier_closure", "intersection_blockage", "trap_red_white_posts")
 # The training budget in optimizer steps, sized so that the whole command (rendering, training,
-# calibration, export) takes at most an hour on 2 free cores (docs/detector.md).
-STEPS = 6000
+# calibration, export) takes at most an hour on 2 free cores (51 min measured, models/README.md).
+STEPS = 8000
 
 
 def has_sites(path):
