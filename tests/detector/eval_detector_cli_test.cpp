@@ -123,6 +123,7 @@ TEST_F(EvalDetectorCli, CountsAddUpOverallAndPerSky) {
   const auto& cb = j["at_class_thresholds_by_sky"]["clear"]["classes"]["barrier"];
   EXPECT_GE(cb["recall"].get<double>(), 0.5) << cb.dump();
   EXPECT_TRUE(fs::is_regular_file(out / "f1_confidence.png"));
+  EXPECT_TRUE(fs::is_regular_file(out / "recall_by_distance.png"));
   for (const auto& e : fs::directory_iterator(out))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
 }

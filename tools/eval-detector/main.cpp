@@ -42,7 +42,8 @@ const char* const kUsage =
     "               node itself runs at 0.001 so both reports come from one pass)\n"
     "  --iou X      IoU for a prediction to match a truth (default 0.3, as the paper's confusion\n"
     "               matrices; 0.5 is the stricter COCO-style match)\n"
-    "  --out DIR    writes DIR/eval_detector.json and DIR/f1_confidence.png (default out/eval-detector)\n"
+    "  --out DIR    writes DIR/eval_detector.json, DIR/f1_confidence.png and, where the truth gives\n"
+    "               distances, DIR/recall_by_distance.png (default out/eval-detector)\n"
     "\n"
     "At the class thresholds the report also gives recall per 10 m of camera distance (from the\n"
     "objects' truth in frames.jsonl) and, where frames.jsonl names each drive's sky (clear,\n"
@@ -265,44 +266,114 @@ nlohmann::json report_json(const evaldet::Matrix& m, const std::array<float, kNu
   return j;
 }
 
+// A line chart with y in [0, 1] and a legend, shared by the report's plots.
+class Chart {
+ public:
+  static constexpr int W = 1040, H = 640, L = 120, R = 280, T = 50, B = 70;
+  // x_ticks: (position in [0, 1], label) for the vertical grid lines.
+  Chart(const std::string& title, const std::string& x_label, const std::string& y_label,
+        const std::vector<std::pair<double, std::string>>& x_ticks)
+      : img_(H, W, CV_8UC3, cv::Scalar(255, 255, 255)) {
+    const cv::Scalar grid(225, 225, 225), ink(60, 60, 60), black(0, 0, 0);
+    for (const auto& [x, label] : x_ticks) {
+      cv::line(img_, px(x, 0), px(x, 1), grid, 1);
+      cv::putText(img_, label, px(x, 0) + cv::Point(-12, 22), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+    }
+    for (int i = 0; i <= 10; ++i) {
+      cv::line(img_, px(0, i / 10.0), px(1, i / 10.0), grid, 1);
+      cv::putText(img_, fmt(i / 10.0, 1), px(0, i / 10.0) + cv::Point(-40, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+    }
+    cv::rectangle(img_, px(0, 1), px(1, 0), black, 1);
+    cv::putText(img_, x_label, cv::Point(L + (W - L - R) / 2 - 40, H - 20), cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
+    cv::putText(img_, y_label, cv::Point(12, T + (H - T - B) / 2), cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 1, cv::LINE_AA);
+    cv::putText(img_, title, cv::Point(L, 30), cv::FONT_HERSHEY_SIMPLEX, 0.65, black, 1, cv::LINE_AA);
+  }
+
+  cv::Point px(double x, double y) const {
+    return cv::Point(L + static_cast<int>(x * (W - L - R)), H - B - static_cast<int>(std::clamp(y, 0.0, 1.0) * (H - T - B)));
+  }
+
+  // One class's line (points in chart coordinates; a break where a point is missing) and its
+  // legend entry; circles at `marks`.
+  void series(int cls, const std::string& name, const std::vector<std::vector<cv::Point2d>>& pieces,
+              const std::vector<cv::Point2d>& marks) {
+    for (const auto& piece : pieces) {
+      std::vector<cv::Point> pts;
+      for (const auto& p : piece) pts.push_back(px(p.x, p.y));
+      cv::polylines(img_, pts, false, color(cls), 2, cv::LINE_AA);
+    }
+    for (const auto& m : marks) cv::circle(img_, px(m.x, m.y), 6, color(cls), 2, cv::LINE_AA);
+    const cv::Point lp(W - R + 15, T + 20 + 28 * legend_++);
+    cv::line(img_, lp, lp + cv::Point(30, 0), color(cls), 3);
+    cv::putText(img_, name, lp + cv::Point(38, 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+
+  void note(const std::string& text) {
+    cv::putText(img_, text, cv::Point(W - R + 15, T + 20 + 28 * legend_++), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
+  }
+
+  // Written beside the target and renamed, so a reader never sees half a PNG.
+  bool write(const std::string& path) const {
+    const std::string tmp = path + ".tmp.png";
+    if (!cv::imwrite(tmp, img_)) return false;
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    return !ec;
+  }
+
+ private:
+  static cv::Scalar color(int cls) {
+    static const cv::Scalar colors[kNumClasses] = {cv::Scalar(40, 40, 220), cv::Scalar(0, 140, 255), cv::Scalar(200, 120, 0),
+                                                   cv::Scalar(160, 0, 160)};
+    return colors[cls];
+  }
+  cv::Mat img_;
+  int legend_ = 0;
+};
+
 bool draw_curves(const std::vector<double>& conf, const std::vector<std::array<double, kNumClasses>>& f1,
                  const std::array<float, kNumClasses>& thr, const std::array<bool, kNumClasses>& has_truth,
                  const std::string& path) {
-  const int W = 960, H = 640, L = 80, R = 220, T = 50, B = 70;
-  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
-  auto px = [&](double x, double y) { return cv::Point(L + static_cast<int>(x * (W - L - R)), H - B - static_cast<int>(y * (H - T - B))); };
-  for (int i = 0; i <= 10; ++i) {
-    cv::line(img, px(i / 10.0, 0), px(i / 10.0, 1), cv::Scalar(225, 225, 225), 1);
-    cv::line(img, px(0, i / 10.0), px(1, i / 10.0), cv::Scalar(225, 225, 225), 1);
-    cv::putText(img, fmt(i / 10.0, 1), px(i / 10.0, 0) + cv::Point(-12, 22), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-    cv::putText(img, fmt(i / 10.0, 1), px(0, i / 10.0) + cv::Point(-40, 5), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  }
-  cv::rectangle(img, px(0, 1), px(1, 0), cv::Scalar(0, 0, 0), 1);
-  cv::putText(img, "confidence", cv::Point(L + (W - L - R) / 2 - 40, H - 20), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "F1", cv::Point(20, T + (H - T - B) / 2), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::putText(img, "F1-confidence per class (held-out renders)", cv::Point(L, 30), cv::FONT_HERSHEY_SIMPLEX, 0.65, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  const cv::Scalar colors[kNumClasses] = {cv::Scalar(40, 40, 220), cv::Scalar(0, 140, 255), cv::Scalar(200, 120, 0), cv::Scalar(160, 0, 160)};
-  int legend = 0;
+  std::vector<std::pair<double, std::string>> ticks;
+  for (int i = 0; i <= 10; ++i) ticks.emplace_back(i / 10.0, fmt(i / 10.0, 1));
+  Chart chart("F1-confidence per class (held-out renders)", "confidence", "F1", ticks);
   for (int c = 0; c < kNumClasses; ++c) {
     if (!has_truth[c]) continue;
-    std::vector<cv::Point> pts;
-    for (std::size_t i = 0; i < conf.size(); ++i) pts.push_back(px(conf[i], std::max(0.0, f1[i][c])));
-    cv::polylines(img, pts, false, colors[c], 2, cv::LINE_AA);
-    // marker at the class threshold
-    std::size_t k = 0;
+    std::vector<cv::Point2d> line;
+    for (std::size_t i = 0; i < conf.size(); ++i) line.emplace_back(conf[i], std::max(0.0, f1[i][c]));
+    std::size_t k = 0;  // the marker sits at the class threshold
     while (k + 1 < conf.size() && conf[k] < thr[c]) ++k;
-    cv::circle(img, px(conf[k], std::max(0.0, f1[k][c])), 6, colors[c], 2, cv::LINE_AA);
-    const cv::Point lp(W - R + 15, T + 20 + 28 * legend++);
-    cv::line(img, lp, lp + cv::Point(30, 0), colors[c], 3);
-    cv::putText(img, class_name(c), lp + cv::Point(38, 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    chart.series(c, class_name(c), {line}, {line[k]});
   }
-  cv::putText(img, "o = class threshold", cv::Point(W - R + 15, T + 20 + 28 * legend), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
-  // Written beside the target and renamed, so a reader never sees half a PNG.
-  const std::string tmp = path + ".tmp.png";
-  if (!cv::imwrite(tmp, img)) return false;
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  return !ec;
+  chart.note("o = class threshold");
+  return chart.write(path);
+}
+
+// Recall per class against camera distance, a point per band at its middle.
+bool draw_recall_by_distance(const evaldet::DistanceBands& bands, const std::string& path) {
+  const double far = bands.upper_m.back();
+  std::vector<std::pair<double, std::string>> ticks{{0.0, "0"}};
+  for (double u : bands.upper_m) ticks.emplace_back(u / far, fmt(u, 0));
+  Chart chart("Recall per class at the class thresholds by camera distance", "distance (m)", "recall", ticks);
+  for (int c = 0; c < kNumClasses; ++c) {
+    std::vector<std::vector<cv::Point2d>> pieces(1);
+    std::vector<cv::Point2d> marks;
+    long n = 0;
+    for (std::size_t k = 0; k < bands.upper_m.size(); ++k) {
+      const long t = bands.truths[k][c];
+      n += t;
+      if (t == 0) {  // no object of the class in this band: break the line
+        if (!pieces.back().empty()) pieces.emplace_back();
+        continue;
+      }
+      const double mid = ((k ? bands.upper_m[k - 1] : 0.0) + bands.upper_m[k]) / 2;
+      marks.emplace_back(mid / far, static_cast<double>(bands.hits[k][c]) / t);
+      pieces.back().push_back(marks.back());
+    }
+    if (n > 0) chart.series(c, std::string(class_name(c)) + " (" + std::to_string(n) + ")", pieces, marks);
+  }
+  chart.note("(n) = labelled objects");
+  return chart.write(path);
 }
 
 }  // namespace
@@ -527,6 +598,13 @@ int main(int argc, char** argv) {
     std::cerr << "eval-detector: cannot write " << png << "\n";
     return 1;
   }
-  os << "  wrote " << json_path.string() << " and " << png.string() << "\n";
+  const fs::path distance_png = fs::path(out_dir) / "recall_by_distance.png";
+  if (with_distance > 0 && !draw_recall_by_distance(bands, distance_png.string())) {
+    std::cerr << "eval-detector: cannot write " << distance_png << "\n";
+    return 1;
+  }
+  os << "  wrote " << json_path.string() << ", " << png.string();
+  if (with_distance > 0) os << ", " << distance_png.string();
+  os << "\n";
   return 0;
 }
