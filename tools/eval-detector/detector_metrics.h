@@ -51,6 +51,11 @@ struct DistanceBands {
   explicit DistanceBands(std::vector<double> upper);
   // Adds one image's truths (objects of unknown distance are skipped) with accumulate()'s pairing.
   void add(const GroundTruth& truth, const std::vector<int>& matched_class);
+  double lower_m(std::size_t k) const { return k ? upper_m[k - 1] : 0.0; }
+  // hits / truths of band k and class c; kUndefined without truths.
+  double recall(std::size_t k, int c) const {
+    return truths[k][c] ? static_cast<double>(hits[k][c]) / truths[k][c] : kUndefined;
+  }
 };
 
 // Per-class metrics of a confusion matrix. accuracy = (TP + TN) / (TP + TN + FP + FN), TN being

@@ -227,12 +227,9 @@ void print_by_distance(const evaldet::DistanceBands& bands, std::ostream& os) {
   for (int c = 0; c < kNumClasses; ++c) os << std::setw(20) << class_name(c);
   os << "\n";
   for (std::size_t k = 0; k < bands.upper_m.size(); ++k) {
-    const double lo = k ? bands.upper_m[k - 1] : 0.0;
-    os << "  " << std::left << std::setw(10) << (fmt(lo, 0) + "-" + fmt(bands.upper_m[k], 0) + " m") << std::right;
-    for (int c = 0; c < kNumClasses; ++c) {
-      const long n = bands.truths[k][c];
-      os << std::setw(20) << (fmt(n ? static_cast<double>(bands.hits[k][c]) / n : evaldet::kUndefined) + " (" + std::to_string(n) + ")");
-    }
+    os << "  " << std::left << std::setw(10) << (fmt(bands.lower_m(k), 0) + "-" + fmt(bands.upper_m[k], 0) + " m") << std::right;
+    for (int c = 0; c < kNumClasses; ++c)
+      os << std::setw(20) << (fmt(bands.recall(k, c)) + " (" + std::to_string(bands.truths[k][c]) + ")");
     os << "\n";
   }
 }
@@ -243,10 +240,8 @@ nlohmann::json bands_json(const evaldet::DistanceBands& bands) {
   for (int c = 0; c < kNumClasses; ++c) {
     auto& rows = j["classes"][class_name(c)];
     rows = nlohmann::json::array();
-    for (std::size_t k = 0; k < bands.upper_m.size(); ++k) {
-      const long n = bands.truths[k][c], h = bands.hits[k][c];
-      rows.push_back({{"truths", n}, {"hits", h}, {"recall", num(n ? static_cast<double>(h) / n : evaldet::kUndefined)}});
-    }
+    for (std::size_t k = 0; k < bands.upper_m.size(); ++k)
+      rows.push_back({{"truths", bands.truths[k][c]}, {"hits", bands.hits[k][c]}, {"recall", num(bands.recall(k, c))}});
   }
   return j;
 }
@@ -360,14 +355,12 @@ bool draw_recall_by_distance(const evaldet::DistanceBands& bands, const std::str
     std::vector<cv::Point2d> marks;
     long n = 0;
     for (std::size_t k = 0; k < bands.upper_m.size(); ++k) {
-      const long t = bands.truths[k][c];
-      n += t;
-      if (t == 0) {  // no object of the class in this band: break the line
+      n += bands.truths[k][c];
+      if (bands.truths[k][c] == 0) {  // no object of the class in this band: break the line
         if (!pieces.back().empty()) pieces.emplace_back();
         continue;
       }
-      const double mid = ((k ? bands.upper_m[k - 1] : 0.0) + bands.upper_m[k]) / 2;
-      marks.emplace_back(mid / far, static_cast<double>(bands.hits[k][c]) / t);
+      marks.emplace_back((bands.lower_m(k) + bands.upper_m[k]) / 2 / far, bands.recall(k, c));
       pieces.back().push_back(marks.back());
     }
     if (n > 0) chart.series(c, std::string(class_name(c)) + " (" + std::to_string(n) + ")", pieces, marks);
