@@ -173,43 +173,93 @@ TEST(Layout, BothFormsAreRecognised) {
   EXPECT_EQ(raw.class_map(), (std::vector<int>{0, 1, 2, 3}));
 }
 
-TEST(Layout, RawMapsInAnyOrderDecodeTheSame) {
-  // Three maps [1, 64+1, H, W]; one anchor per level carries a box, handed over shuffled.
+// One map [1, 64+1, H/s, W/s] per stride, handed over in the given order; one anchor per level
+// (cell x 3, y 2) carries a box of distance ~2 on every side with score sigmoid(3).
+struct RawMaps {
   std::vector<std::vector<float>> store;
   std::vector<yolo::Tensor> maps;
-  const int w = 640, h = 352;
-  for (int s : {32, 8, 16}) {
-    const int gh = h / s, gw = w / s;
-    store.emplace_back(static_cast<std::size_t>(65) * gh * gw, -10.0f);
-  }
-  int k = 0;
-  for (int s : {32, 8, 16}) {
+};
+
+RawMaps raw_maps(const std::vector<int>& strides, int w, int h) {
+  RawMaps r;
+  r.store.reserve(strides.size());
+  for (int s : strides) {
     const int gh = h / s, gw = w / s, hw = gh * gw;
-    auto& v = store[k++];
-    const int a = 2 * gw + 3;  // cell (x 3, y 2)
-    for (int side = 0; side < 4; ++side) v[static_cast<std::size_t>(side * 16 + 2) * hw + a] = 10.0f;  // distance ~2
-    v[static_cast<std::size_t>(64) * hw + a] = 3.0f;  // score sigmoid(3) = 0.953
+    auto& v = r.store.emplace_back(static_cast<std::size_t>(65) * hw, -10.0f);
+    const int a = 2 * gw + 3;
+    for (int side = 0; side < 4; ++side) v[static_cast<std::size_t>(side * 16 + 2) * hw + a] = 10.0f;
+    v[static_cast<std::size_t>(64) * hw + a] = 3.0f;
     yolo::Tensor t;
     t.shape = {1, 65, gh, gw};
     t.data = v.data();
-    maps.push_back(t);
+    r.maps.push_back(t);
   }
+  return r;
+}
+
+TEST(Layout, RawMapsInAnyOrderDecodeTheSame) {
+  const int w = 640, h = 352;
+  // The YOLOv8 levels, the embedded model's 4/8/16 and the P2 variant's four levels, shuffled.
+  const std::vector<std::vector<int>> handed = {{32, 8, 16}, {16, 4, 8}, {8, 32, 4, 16}};
+  const std::vector<std::vector<int>> order = {{1, 2, 0}, {1, 2, 0}, {2, 0, 3, 1}};
+  for (std::size_t n = 0; n < handed.size(); ++n) {
+    SCOPED_TRACE("strides handed over as " + ::testing::PrintToString(handed[n]));
+    const RawMaps r = raw_maps(handed[n], w, h);
+    yolo::OutputLayout l;
+    ASSERT_TRUE(yolo::detect_layout(r.maps, w, h, &l).is_ok());
+    EXPECT_EQ(l.layout, yolo::Layout::kRawMaps);
+    EXPECT_EQ(l.num_classes, 1);
+    EXPECT_EQ(l.order, order[n]);
+    std::vector<int> sorted = handed[n];
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(l.strides, sorted);
+    auto c = yolo::decode(r.maps, l, {0.5f});
+    ASSERT_EQ(c.size(), sorted.size());
+    std::sort(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.box.width() < b.box.width(); });
+    const double d = 2.0 - 1e-3;  // softmax expectation of a near one-hot bin 2
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const double s = sorted[i];
+      EXPECT_NEAR(c[i].score, 1.0 / (1.0 + std::exp(-3.0)), 1e-6);
+      EXPECT_NEAR(c[i].box.x0, (3.5 - 2.0) * s, 0.01 * s);
+      EXPECT_NEAR(c[i].box.width(), 2 * d * s, 0.01 * s);
+      EXPECT_NEAR(c[i].box.center().y(), 2.5 * s, 1e-4);
+    }
+  }
+}
+
+TEST(Layout, RawMapsOnTheSameOrOnNoStrideGridAreRejected) {
+  const int w = 640, h = 352;
   yolo::OutputLayout l;
-  ASSERT_TRUE(yolo::detect_layout(maps, w, h, &l).is_ok());
-  EXPECT_EQ(l.layout, yolo::Layout::kRawMaps);
-  EXPECT_EQ(l.num_classes, 1);
-  EXPECT_EQ(l.order, (std::array<int, 3>{{1, 2, 0}}));
-  auto c = yolo::decode(maps, l, {0.5f});
-  ASSERT_EQ(c.size(), 3u);
-  std::sort(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.box.width() < b.box.width(); });
-  const double d = 2.0 - 1e-3;  // softmax expectation of a near one-hot bin 2
-  for (int i = 0; i < 3; ++i) {
-    const double s = 8 << i;
-    EXPECT_NEAR(c[i].score, 1.0 / (1.0 + std::exp(-3.0)), 1e-6);
-    EXPECT_NEAR(c[i].box.x0, (3.5 - 2.0) * s, 0.01 * s);
-    EXPECT_NEAR(c[i].box.width(), 2 * d * s, 0.01 * s);
-    EXPECT_NEAR(c[i].box.center().y(), 2.5 * s, 1e-4);
+  const RawMaps twice = raw_maps({8, 16, 16}, w, h);
+  Status s = yolo::detect_layout(twice.maps, w, h, &l);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("two maps on the stride-16 grid"), std::string::npos) << s.message();
+  RawMaps odd = raw_maps({8, 16, 32}, w, h);
+  odd.maps[2].shape = {1, 65, 11, 21};
+  s = yolo::detect_layout(odd.maps, w, h, &l);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("map [1, 65, 11, 21] is the grid of no stride"), std::string::npos) << s.message();
+}
+
+TEST(Layout, DecodedAnchorCountMustBeThatOfAKnownLevelSet) {
+  const int w = 640, h = 352;
+  for (int n : {4620, 18480, 18700, 4670}) {  // 8/16/32, 4/8/16, 4/8/16/32, 8/16/32/64
+    std::vector<float> v(static_cast<std::size_t>(5) * n, 0.0f);
+    yolo::Tensor t;
+    t.shape = {1, 5, n};
+    t.data = v.data();
+    yolo::OutputLayout l;
+    EXPECT_TRUE(yolo::detect_layout({t}, w, h, &l).is_ok()) << n;
+    EXPECT_EQ(l.num_classes, 1);
   }
+  std::vector<float> v(static_cast<std::size_t>(5) * 4000, 0.0f);
+  yolo::Tensor t;
+  t.shape = {1, 5, 4000};
+  t.data = v.data();
+  yolo::OutputLayout l;
+  const Status s = yolo::detect_layout({t}, w, h, &l);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("N = 4620 for strides 8/16/32, 18480 for strides 4/8/16"), std::string::npos) << s.message();
 }
 
 std::vector<yolo::Candidate> candidates_of(const std::string& model, const cv::Mat& img, float thr) {
@@ -219,12 +269,18 @@ std::vector<yolo::Candidate> candidates_of(const std::string& model, const cv::M
   return candidates(d, img, thr);
 }
 
+// The fixture weights at strides 8/16/32 (tiny) and 4/8/16 (tiny_p2).
+const char* const kFixtureStems[] = {"tiny", "tiny_p2"};
+
 TEST(Layout, DecodedAndRawExportsDecodeTheSameCandidates) {
   const cv::Mat img = test_picture();
-  const auto a = candidates_of(data_path("tiny.onnx"), img, 0.6f);
-  const auto b = candidates_of(data_path("tiny_raw.onnx"), img, 0.6f);
-  ASSERT_GT(a.size(), 100u) << "the fixture model should produce many candidates";
-  expect_same_candidates(a, b, 1e-3);
+  for (const std::string stem : kFixtureStems) {
+    SCOPED_TRACE(stem);
+    const auto a = candidates_of(data_path(stem + ".onnx"), img, 0.6f);
+    const auto b = candidates_of(data_path(stem + "_raw.onnx"), img, 0.6f);
+    ASSERT_GT(a.size(), 100u) << "the fixture model should produce many candidates";
+    expect_same_candidates(a, b, 1e-3);
+  }
 }
 
 std::string convert_ultralytics(const std::string& src, const std::string& dst) {
@@ -237,12 +293,15 @@ std::string convert_ultralytics(const std::string& src, const std::string& dst) 
 
 TEST(Layout, ConvertedUltralyticsExportDecodesLikeTheRawExport) {
   // The project's converter turns the Ultralytics-style export of the fixture weights into raw maps.
-  const std::string converted = convert_ultralytics(data_path("tiny_ultralytics.onnx"), build_path("tiny_converted.onnx"));
   const cv::Mat img = test_picture();
-  const auto a = candidates_of(data_path("tiny_raw.onnx"), img, 0.6f);
-  const auto b = candidates_of(converted, img, 0.6f);
-  ASSERT_GT(a.size(), 100u);
-  expect_same_candidates(a, b, 1e-3);
+  for (const std::string stem : kFixtureStems) {
+    SCOPED_TRACE(stem);
+    const std::string converted = convert_ultralytics(data_path(stem + "_ultralytics.onnx"), build_path(stem + "_converted.onnx"));
+    const auto a = candidates_of(data_path(stem + "_raw.onnx"), img, 0.6f);
+    const auto b = candidates_of(converted, img, 0.6f);
+    ASSERT_GT(a.size(), 100u);
+    expect_same_candidates(a, b, 1e-3);
+  }
 }
 
 // The trained model in models/, shipped in all forms: whole detection lists must agree.

@@ -42,6 +42,7 @@ TEST(Torch, SameRawMapsAsOpenCv) {
   ASSERT_TRUE(o.infer(blob, &b).is_ok());
   ASSERT_EQ(a.size(), 3u);
   ASSERT_EQ(b.size(), 3u);
+  ASSERT_EQ(t.layout().strides, o.layout().strides);
   for (int k = 0; k < 3; ++k) {
     const auto& x = a[t.layout().order[k]];
     const auto& y = b[o.layout().order[k]];

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Turns a standard Ultralytics YOLOv8/YOLO11 detection ONNX export into the raw three-map form
+"""Turns a standard Ultralytics YOLOv8/YOLO11 detection ONNX export into the raw head-map form
 that Debian's OpenCV 4.6 DNN runs, keeping the metadata (names, imgsz, stride, ...):
 
     /usr/bin/python3 tools/detector/convert_ultralytics.py yolo11n.onnx yolo11n_raw.onnx [--imgsz 352,640]
@@ -7,11 +7,12 @@ that Debian's OpenCV 4.6 DNN runs, keeping the metadata (names, imgsz, stride, .
 1. fixes the input to a static [1, 3, H, W] (H, W from the file, --imgsz, or metadata `imgsz`),
 2. constant-folds every shape computation (Shape -> Gather -> Concat -> Reshape chains, as in
    C2PSA attention and the Detect head) by evaluating them with numpy,
-3. cuts the graph at the Detect head's three per-level Concat outputs [1, 4*16 + nc, H/s, W/s]
-   (s = 8, 16, 32), i.e. before the DFL decode whose 3-D Slice/Reshape OpenCV 4.6 cannot run,
+3. cuts the graph at the Detect head's per-level Concat outputs [1, 4*16 + nc, H/s, W/s]
+   (s = 8, 16, 32 as a rule; 4 to 64 for the P2 and P6 variants), i.e. before the DFL decode
+   whose 3-D Slice/Reshape OpenCV 4.6 cannot run,
 4. drops what is no longer needed and checks the result.
 
-The detector plugins decode the three maps in C++ (docs/detector.md).
+The detector plugins decode the maps in C++ (docs/detector.md).
 """
 import argparse
 import ast
@@ -22,6 +23,9 @@ import onnx
 from onnx import helper, numpy_helper, shape_inference
 
 REG_MAX = 16
+# Strides a Detect head level may have: 8/16/32 in the standard models, 4 in the P2 and 64 in the
+# P6 variants.
+LEVEL_STRIDES = (4, 8, 16, 32, 64)
 
 
 def attr(node, name, default=None):
@@ -227,7 +231,7 @@ def input_size(model, imgsz_arg):
 
 
 def find_head_maps(model, h, w, nc):
-    """The three Concat outputs [1, 64 + nc, h/s, w/s] the final output depends on."""
+    """The per-level Concat outputs [1, 64 + nc, h/s, w/s] the final output depends on, finest first."""
     shapes = static_shapes(model)
     producer = {o: n for n in model.graph.node for o in n.output}
     ancestors, stack = set(), [o.name for o in model.graph.output]
@@ -250,16 +254,14 @@ def find_head_maps(model, h, w, nc):
             continue
         if nc is None and s[1] <= 4 * REG_MAX:
             continue
-        for stride in (8, 16, 32):
+        for stride in LEVEL_STRIDES:
             if s[2] == h // stride and s[3] == w // stride:
                 found.setdefault(stride, []).append((out, s))
-    maps = []
-    for stride in (8, 16, 32):
-        cands = found.get(stride, [])
-        if not cands:
-            raise SystemExit(f"no per-level head Concat [1, 64+nc, {h // stride}, {w // stride}] found: is this an "
-                             "Ultralytics detection export?")
-        maps.append(cands[-1])  # the last one in topological order is the head's box+cls concat
+    if len(found) < 2:
+        raise SystemExit(f"head Concats [1, 64+nc, H/s, W/s] found at strides {sorted(found) or 'none'} of {LEVEL_STRIDES}, "
+                         f"for the {w}x{h} input: is this an Ultralytics detection export?")
+    # The last one in topological order at each grid is the head's box+cls concat.
+    maps = [found[stride][-1] for stride in sorted(found)]
     if len({m[1][1] for m in maps}) != 1:
         raise SystemExit(f"head maps disagree on channel count: {maps}")
     return maps
@@ -279,7 +281,7 @@ def convert(src, dst, imgsz=None, names=None):
     maps = find_head_maps(model, h, w, nc)
     g = model.graph
     del g.output[:]
-    for (name, shape), stride in zip(maps, (8, 16, 32)):
+    for name, shape in maps:
         g.output.append(helper.make_tensor_value_info(name, onnx.TensorProto.FLOAT, shape))
     prune(model, [m[0] for m in maps])
     fold_constants(model)
@@ -302,7 +304,7 @@ def convert(src, dst, imgsz=None, names=None):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("src", help="Ultralytics detection export (.onnx)")
-    ap.add_argument("dst", help="output: raw three-map ONNX")
+    ap.add_argument("dst", help="output: raw head-map ONNX")
     ap.add_argument("--imgsz", help="input H,W when the export is dynamic (default: from the file or metadata)")
     ap.add_argument("--names", help="comma-separated class names (default: the metadata's)")
     a = ap.parse_args()

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Writes the small fixture models of tests/detector/data: one set of random (seeded) weights of a
-narrow network exported in every form (decoded, raw, Ultralytics-style, TorchScript), plus a
-model whose output fits no YOLO layout. Class biases are set so that scores spread over 0..1 and
+narrow network exported in every form (decoded, raw, Ultralytics-style, TorchScript), the same
+for the 4/8/16 level set (tiny_p2*: decoded, raw, Ultralytics-style), plus a model whose output
+fits no YOLO layout. Class biases are set so that scores spread over 0..1 and
 the layout comparisons see many candidates. (Untrained, the network scores large areas almost
 identically, so the tests compare these fixtures box by box before NMS, where ties cannot
 reorder anything, and compare whole detection lists on the trained model in models/.)"""
@@ -27,12 +28,9 @@ class NotYolo(torch.nn.Module):
         return self.conv(x).mean((2, 3))  # [1, 4]
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "..", "..", "tests", "detector", "data"))
-    a = ap.parse_args()
-    torch.manual_seed(1234)
-    model = RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16))
+def fixture(seed, strides):
+    torch.manual_seed(seed)
+    model = RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16), strides=strides)
     with torch.no_grad():
         for m in model.modules():
             if isinstance(m, torch.nn.BatchNorm2d):
@@ -40,10 +38,18 @@ def main():
                 m.running_var.uniform_(0.5, 1.5)
         for h in model.heads:
             h.cls[-1].bias.data.uniform_(-1.0, 1.0)
-    model.eval()
-    files = export_all(model, a.out, "tiny", (352, 640), ultralytics_style=True,
-                       extra_md={"description": "test fixture: random weights, not a detector"})
-    for k, v in files.items():
+    return model.eval()
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "..", "..", "tests", "detector", "data"))
+    a = ap.parse_args()
+    md = {"description": "test fixture: random weights, not a detector"}
+    files = export_all(fixture(1234, (8, 16, 32)), a.out, "tiny", (352, 640), ultralytics_style=True, extra_md=md)
+    p2 = export_all(fixture(4321, (4, 8, 16)), a.out, "tiny_p2", (352, 640), ultralytics_style=True,
+                    torchscript=False, extra_md=md)
+    for k, v in list(files.items()) + list(p2.items()):
         print(k, v, os.path.getsize(v))
     # same weights, metadata naming 3 classes (class-count mismatch)
     m = onnx.load(files["decoded"])

@@ -41,7 +41,7 @@ from rwdet.data import DISTRACTOR, HARD, IGNORE, Augmenter, Dataset  # noqa: E40
 from rwdet.export import export_all, save_checkpoint  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.loss import DetectionLoss  # noqa: E402
-from rwdet.model import CLASS_NAMES, RoadworkYolo, count_parameters  # noqa: E402
+from rwdet.model import CLASS_NAMES, LEVEL_SETS, RoadworkYolo, count_parameters  # noqa: E402
 from rwdet.predict import FALSE, HIT, frames, match, mine_false_positives, predict, to_tensor  # noqa: E402
 
 THRESHOLDS = (0.75, 0.70, 0.70, 0.70)
@@ -51,6 +51,19 @@ HOLDOUT = ("left_lane_closure", "curve_barrier_closure", "intersection_blockage"
 # The training budget in optimizer steps, sized so that the whole command (rendering, training,
 # calibration, export) takes at most an hour on 2 free cores (51 min measured, models/README.md).
 STEPS = 8000
+# Head levels (rwdet/model.py): 8,16,32, or 4,8,16, which gives the elements of distant barrier
+# rows anchor cells of their own for about half as much again per step.
+LEVELS = "8,16,32"
+
+
+def level_set(text):
+    try:
+        strides = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        strides = None
+    if strides not in LEVEL_SETS:
+        raise argparse.ArgumentTypeError(f"'{text}': expected one of " + ", ".join(",".join(map(str, s)) for s in LEVEL_SETS))
+    return strides
 
 
 def has_sites(path):
@@ -314,6 +327,7 @@ def main():
     ap.add_argument("--out", default="models", help="where the exported model goes")
     ap.add_argument("--stem", default="roadwork_yolo")
     ap.add_argument("--steps", type=int, default=STEPS, help="optimizer steps (the training budget)")
+    ap.add_argument("--strides", default=LEVELS, type=level_set, help="head levels: 4,8,16 or 8,16,32 (rwdet/model.py)")
     ap.add_argument("--batch", type=int, default=16)
     ap.add_argument("--crop", default="320,192", help="train on W,H windows of the input-sized frames ('' = full frames)")
     ap.add_argument("--lr", type=float, default=2e-3)
@@ -369,15 +383,15 @@ def main():
     nc = len(CLASS_NAMES)
     tp, cp = phase("load", tp, cp, timings)
 
-    model = RoadworkYolo(nc=nc)
-    log(f"model: {count_parameters(model)} parameters, input {in_w}x{in_h}")
+    model = RoadworkYolo(nc=nc, strides=a.strides)
+    log(f"model: {count_parameters(model)} parameters, strides {model.strides}, input {in_w}x{in_h}")
     ema = EMA(model)
     decay, no_decay = [], []
     for n, p in model.named_parameters():
         (no_decay if p.ndim <= 1 else decay).append(p)
     opt = torch.optim.AdamW([{"params": decay, "weight_decay": 5e-4}, {"params": no_decay, "weight_decay": 0.0}],
                             lr=a.lr, betas=(0.9, 0.999))
-    loss_fn = DetectionLoss(nc)
+    loss_fn = DetectionLoss(nc, model.strides)
     crop_size = tuple(int(v) for v in a.crop.split(",")) if a.crop else None
     aug = Augmenter(rng)
     sampler = Sampler(len(train), rng)

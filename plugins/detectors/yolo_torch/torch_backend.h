@@ -1,5 +1,5 @@
 // LibTorch backend: runs a TorchScript export of the network (tools/detector/export.py writes
-// <stem>.torchscript.pt returning the three raw maps; a decoded [1, 4+nc, N] module works too).
+// <stem>.torchscript.pt returning the raw head maps; a decoded [1, 4+nc, N] module works too).
 #pragma once
 
 #include <torch/script.h>

@@ -32,39 +32,55 @@ from train import Sampler, crop, make_batch  # noqa: E402
 torch.set_num_threads(1)
 
 
-def tiny():
+LEVEL_SETS = {(8, 16, 32): ([[1, 68, 44, 80], [1, 68, 22, 40], [1, 68, 11, 20]], 4620),
+              (4, 8, 16): ([[1, 68, 88, 160], [1, 68, 44, 80], [1, 68, 22, 40]], 18480)}
+
+
+def tiny(strides=(8, 16, 32)):
     torch.manual_seed(3)
-    return RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16)).eval()
+    return RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16), strides=strides).eval()
 
 
 class DecodeForms(unittest.TestCase):
     def test_reference_opencv_and_ultralytics_forms_agree(self):
-        m = tiny()
-        x = torch.rand(1, 3, 352, 640)
-        with torch.no_grad():
-            ref = decode_maps(m(x), 4)
-            a = OpenCVDecoded(m, (352, 640))(x)
-            u = UltralyticsDecoded(m, (352, 640))(x)
-        self.assertEqual(tuple(ref.shape), (1, 8, 4620))
-        self.assertLess((ref - a).abs().max().item(), 1e-3)
-        self.assertLess((ref - u).abs().max().item(), 1e-3)
+        for strides, (_, anchors) in LEVEL_SETS.items():
+            with self.subTest(strides=strides):
+                m = tiny(strides)
+                x = torch.rand(1, 3, 352, 640)
+                with torch.no_grad():
+                    ref = decode_maps(m(x), 4, m.strides)
+                    a = OpenCVDecoded(m, (352, 640))(x)
+                    u = UltralyticsDecoded(m, (352, 640))(x)
+                self.assertEqual(tuple(ref.shape), (1, 8, anchors))
+                self.assertLess((ref - a).abs().max().item(), 1e-3)
+                self.assertLess((ref - u).abs().max().item(), 1e-3)
 
     def test_shipped_size_is_within_the_brief(self):
-        n = count_parameters(RoadworkYolo())
-        self.assertGreater(n, 300_000)
-        self.assertLess(n, 1_000_000)
+        for strides in LEVEL_SETS:
+            n = count_parameters(RoadworkYolo(strides=strides))
+            self.assertGreater(n, 300_000)
+            self.assertLess(n, 1_000_000)
+
+    def test_unknown_level_sets_are_refused(self):
+        with self.assertRaises(ValueError):
+            RoadworkYolo(strides=(8, 16))
 
 
 class Exports(unittest.TestCase):
     def test_exports_run_in_opencv_and_conversion_matches_raw(self):
-        m = tiny()
+        for strides in LEVEL_SETS:
+            with self.subTest(strides=strides):
+                self.check_exports(strides)
+
+    def check_exports(self, strides):
+        m = tiny(strides)
         with tempfile.TemporaryDirectory() as d:
             files = export_all(m, d, "t", ultralytics_style=True, torchscript=False)
             md = {p.key: p.value for p in onnx.load(files["decoded"]).metadata_props}
             self.assertEqual(md["names"], "{0: 'barrier', 1: 'traffic_cone', 2: 'panel_pass_left', 3: 'panel_pass_right'}")
             x = np.random.default_rng(0).random((1, 3, 352, 640), dtype=np.float32)
             with torch.no_grad():
-                ref = decode_maps(m.fuse()(torch.from_numpy(x)), 4).numpy()
+                ref = decode_maps(m.fuse()(torch.from_numpy(x)), 4, m.strides).numpy()
             net = cv2.dnn.readNetFromONNX(files["decoded"])
             net.setInput(x)
             self.assertLess(np.abs(net.forward() - ref).max(), 1e-3)
@@ -72,7 +88,7 @@ class Exports(unittest.TestCase):
                 cv2.dnn.readNetFromONNX(files["ultralytics"])  # what OpenCV 4.6 makes of the Ultralytics head
             conv = os.path.join(d, "conv.onnx")
             shapes = convert(files["ultralytics"], conv)
-            self.assertEqual(shapes, [[1, 68, 44, 80], [1, 68, 22, 40], [1, 68, 11, 20]])
+            self.assertEqual(shapes, LEVEL_SETS[strides][0])
             outs = []
             for f in (files["raw"], conv):
                 net = cv2.dnn.readNetFromONNX(f)
@@ -113,10 +129,10 @@ class Loss(unittest.TestCase):
 
     def test_a_training_step_lowers_the_loss_on_a_fixed_batch(self):
         torch.manual_seed(0)
-        m = RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16)).train()
+        m = RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16), strides=(4, 8, 16)).train()
         x = torch.rand(2, 3, 192, 320)
         t = [torch.tensor([[0, 40.0, 60.0, 120.0, 100.0]]), torch.tensor([[3, 200.0, 50.0, 212.0, 110.0]])]
-        loss_fn = DetectionLoss(4)
+        loss_fn = DetectionLoss(4, m.strides)
         opt = torch.optim.AdamW(m.parameters(), lr=3e-3)
         first = None
         for _ in range(15):
@@ -146,7 +162,7 @@ class IgnoreRegions(unittest.TestCase):
         maps = [torch.randn(1, 68, 24, 40), torch.randn(1, 68, 12, 20), torch.randn(1, 68, 6, 10)]
         for m in maps:
             m[:, 64:] = 3.0  # confident everywhere: every anchor pays background loss
-        loss_fn = DetectionLoss(4)
+        loss_fn = DetectionLoss(4, (8, 16, 32))
         empty = torch.zeros(0, 5)
         ignore = torch.tensor([[-1, 100.0, 40.0, 220.0, 150.0]])
         label = torch.tensor([[0, 120.0, 60.0, 180.0, 120.0]])
@@ -241,7 +257,7 @@ class HardNegatives(unittest.TestCase):
             make_dataset(data, 4, 3)
             cmd = [sys.executable, os.path.join(ROOT, "tools", "detector", "train.py"), "--data", data, "--val", data,
                    "--work", work, "--out", out, "--steps", "6", "--batch", "4", "--mine-at", "0.5",
-                   "--mine-score", "0.001", "--eval-every", "0", "--threads", "1"]
+                   "--mine-score", "0.0001", "--eval-every", "0", "--threads", "1"]
             r = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
             self.assertEqual(r.returncode, 0, r.stderr[-2000:])
             self.assertIn("hard negatives:", r.stdout)

@@ -8,15 +8,15 @@
                         what a real Ultralytics export looks like, for the conversion tool's test.
 
 All produce [B, 4 + nc, N]: cx, cy, w, h in input pixels, then sigmoid class scores, anchors in
-level order (stride 8 first), row-major within a level.
+level order (finest stride first), row-major within a level.
 """
 import torch
 import torch.nn as nn
 
-from .model import REG_MAX, STRIDES
+from .model import REG_MAX
 
 
-def make_anchors(shapes, strides=STRIDES, offset=0.5, dtype=torch.float32):
+def make_anchors(shapes, strides, offset=0.5, dtype=torch.float32):
     points, stride_col = [], []
     for (h, w), s in zip(shapes, strides):
         sy, sx = torch.meshgrid(torch.arange(h, dtype=dtype) + offset,
@@ -39,9 +39,9 @@ def flatten_maps(maps):
     return torch.cat([m.flatten(2) for m in maps], 2).permute(0, 2, 1)
 
 
-def decode_maps(maps, nc):
+def decode_maps(maps, nc, strides):
     """Reference decode: [B, 4 + nc, A] like Ultralytics' output."""
-    anchors, stride = make_anchors([m.shape[2:] for m in maps])
+    anchors, stride = make_anchors([m.shape[2:] for m in maps], strides)
     flat = flatten_maps(maps)
     dist = dfl_expectation(flat[..., : 4 * REG_MAX])
     lt, rb = dist[..., :2], dist[..., 2:]
@@ -62,7 +62,7 @@ class OpenCVDecoded(nn.Module):
         proj = torch.arange(REG_MAX, dtype=torch.float32).reshape(1, REG_MAX, 1, 1)
         self.register_buffer("proj", proj)
         self.levels = []
-        for i, s in enumerate(STRIDES):
+        for i, s in enumerate(model.strides):
             gh, gw = h // s, w // s
             sy, sx = torch.meshgrid(torch.arange(gh, dtype=torch.float32) + 0.5,
                                     torch.arange(gw, dtype=torch.float32) + 0.5, indexing="ij")
@@ -98,7 +98,7 @@ class UltralyticsDecoded(nn.Module):
         self.nc = model.nc
         self.no = model.nc + 4 * REG_MAX
         h, w = input_hw
-        anchors, strides = make_anchors([(h // s, w // s) for s in STRIDES])
+        anchors, strides = make_anchors([(h // s, w // s) for s in model.strides], model.strides)
         self.register_buffer("anchors", anchors.transpose(0, 1).contiguous())  # [2, A]
         self.register_buffer("strides", strides.transpose(0, 1).contiguous())  # [1, A]
         self.dfl = nn.Conv2d(REG_MAX, 1, 1, bias=False).requires_grad_(False)

@@ -13,39 +13,42 @@ OPSET = 12
 
 
 class RawMaps(torch.nn.Module):
-    """The three head maps [1, 4*16+nc, H, W] at strides 8, 16, 32."""
+    """The three head maps [1, 4*16+nc, H, W], finest stride first."""
 
     def __init__(self, model):
         super().__init__()
         self.model = model
 
     def forward(self, x):
-        p3, p4, p5 = self.model(x)
-        return p3, p4, p5
+        a, b, c = self.model(x)
+        return a, b, c
 
 
 def load_checkpoint(path):
     ck = torch.load(path, map_location="cpu")
-    model = RoadworkYolo(nc=len(ck["names"]), width=tuple(ck["width"]), head=tuple(ck["head"]))
+    # Checkpoints from before the choice of level sets have no "strides": they are 8/16/32.
+    model = RoadworkYolo(nc=len(ck["names"]), width=tuple(ck["width"]), head=tuple(ck["head"]),
+                         strides=tuple(ck.get("strides", STRIDES)))
     model.load_state_dict(ck["state_dict"])
     return model.eval(), ck
 
 
 def save_checkpoint(path, model, names, extra=None):
     ck = {"state_dict": model.state_dict(), "names": list(names), "width": list(model.width),
-          "head": list(model.head_width)}
+          "head": list(model.head_width),
+          "strides": list(model.strides)}
     ck.update(extra or {})
     tmp = path + ".tmp"
     torch.save(ck, tmp)
     os.replace(tmp, path)
 
 
-def metadata(names, input_hw, layout, extra=None):
+def metadata(names, input_hw, layout, extra=None, strides=STRIDES):
     md = {
         "description": "roadwork detector (barrier, traffic cone, vertical panels), trained on simulator renders",
         "author": "roadwork project",
         "task": "detect",
-        "stride": str(max(STRIDES)),
+        "stride": str(max(strides)),
         "batch": "1",
         "imgsz": str(list(input_hw)),
         "names": str({i: n for i, n in enumerate(names)}),
@@ -82,15 +85,18 @@ def export_all(model, out_dir, stem, input_hw=(352, 640), names=CLASS_NAMES, ult
     os.makedirs(out_dir, exist_ok=True)
     m = copy.deepcopy(model).eval().fuse()
     written = {}
+    maps = [f"p{s.bit_length() - 1}" for s in m.strides]  # p3 for stride 8, as Ultralytics names levels
+
+    def md(layout):
+        return metadata(names, input_hw, layout, extra_md, m.strides)
     with torch.no_grad():
         written["decoded"] = _onnx_export(OpenCVDecoded(m, input_hw), os.path.join(out_dir, stem + ".onnx"),
-                                          input_hw, ["output0"], metadata(names, input_hw, "decoded", extra_md))
-        written["raw"] = _onnx_export(RawMaps(m), os.path.join(out_dir, stem + "_raw.onnx"), input_hw,
-                                      ["p3", "p4", "p5"], metadata(names, input_hw, "raw", extra_md))
+                                          input_hw, ["output0"], md("decoded"))
+        written["raw"] = _onnx_export(RawMaps(m), os.path.join(out_dir, stem + "_raw.onnx"), input_hw, maps, md("raw"))
         if ultralytics_style:
             written["ultralytics"] = _onnx_export(
                 UltralyticsDecoded(m, input_hw), os.path.join(out_dir, stem + "_ultralytics.onnx"), input_hw,
-                ["output0"], metadata(names, input_hw, "ultralytics", extra_md), dynamic=True)
+                ["output0"], md("ultralytics"), dynamic=True)
         if torchscript:
             ts = torch.jit.trace(RawMaps(m), torch.zeros(1, 3, *input_hw), check_trace=False)
             path = os.path.join(out_dir, stem + ".torchscript.pt")

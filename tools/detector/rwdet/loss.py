@@ -90,8 +90,8 @@ class TaskAlignedAssigner:
 
 
 class DetectionLoss:
-    def __init__(self, nc, box_gain=7.5, cls_gain=0.5, dfl_gain=1.5):
-        self.nc = nc
+    def __init__(self, nc, strides, box_gain=7.5, cls_gain=0.5, dfl_gain=1.5):
+        self.nc, self.strides = nc, tuple(strides)
         self.gains = (box_gain, cls_gain, dfl_gain)
         self.assigner = TaskAlignedAssigner()
         self.bins = torch.arange(REG_MAX, dtype=torch.float32)
@@ -100,7 +100,7 @@ class DetectionLoss:
         """maps: list of [B, C, H, W]; targets: list (per image) of [n, 5] (cls, x1, y1, x2, y2 px),
         class -1 for ignore regions."""
         b = maps[0].shape[0]
-        anchors, strides = make_anchors([m.shape[2:] for m in maps])            # grid units
+        anchors, strides = make_anchors([m.shape[2:] for m in maps], self.strides)  # grid units
         flat = flatten_maps(maps)                                                # [b, a, c]
         box_logits, cls_logits = flat[..., : 4 * REG_MAX], flat[..., 4 * REG_MAX:]
         a = flat.shape[1]

@@ -1,13 +1,17 @@
-"""Small anchor-free YOLO-style detector (YOLOv8-like head, DFL with reg_max 16, strides 8/16/32).
+"""Small anchor-free YOLO-style detector (YOLOv8-like head, DFL with reg_max 16).
 
-The network returns the three raw head maps [B, 4*reg_max + nc, H, W]; decoding lives in
-`decode.py` so that every export form shares the same weights and the same maths.
+Two level sets: strides 8/16/32 (the YOLOv8 layout) or 4/8/16, where a stride-4 level fed from
+the backbone's stride-4 stage gives the elements of a distant barrier row, 6-12 px wide and
+overlapping their neighbours, anchor cells of their own. The network returns its three raw head
+maps [B, 4*reg_max + nc, H, W], finest first; decoding lives in `decode.py` so that every export
+form shares the same weights and the same maths.
 """
 import torch
 import torch.nn as nn
 
 CLASS_NAMES = ["barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"]
-STRIDES = (8, 16, 32)
+STRIDES = (8, 16, 32)  # the default level set
+LEVEL_SETS = ((8, 16, 32), (4, 8, 16))
 REG_MAX = 16
 
 
@@ -92,12 +96,24 @@ class HeadLevel(nn.Module):
         return torch.cat((self.box(x), self.cls(x)), 1)
 
 
+class LightHeadLevel(HeadLevel):
+    """One 3x3 conv per branch: the stride-4 level has four times the cells of stride 8."""
+
+    def __init__(self, c, nc, cbox, ccls):
+        nn.Module.__init__(self)
+        self.box = nn.Sequential(Conv(c, cbox, 3), nn.Conv2d(cbox, 4 * REG_MAX, 1))
+        self.cls = nn.Sequential(Conv(c, ccls, 3), nn.Conv2d(ccls, nc, 1))
+
+
 class RoadworkYolo(nn.Module):
-    def __init__(self, nc=4, width=(16, 32, 48, 64, 96), head=(32, 48)):
+    def __init__(self, nc=4, width=(16, 32, 48, 64, 96), head=(32, 48), strides=STRIDES):
         super().__init__()
         w0, w1, w2, w3, w4 = width
+        strides = tuple(int(s) for s in strides)
+        if strides not in LEVEL_SETS:
+            raise ValueError(f"strides {strides}: expected one of {LEVEL_SETS}")
         self.nc = nc
-        self.width, self.head_width = tuple(width), tuple(head)
+        self.width, self.head_width, self.strides = tuple(width), tuple(head), strides
         self.stem = Conv(3, w0, 3, 2)
         self.s2 = nn.Sequential(Conv(w0, w1, 3, 2), C2f(w1, w1, 1))
         self.s3 = nn.Sequential(Conv(w1, w2, 3, 2), C2f(w2, w2, 1))
@@ -108,27 +124,46 @@ class RoadworkYolo(nn.Module):
         self.td3 = C2f(w3 + w2, w2, 1, shortcut=False)
         self.down3 = Conv(w2, w2, 3, 2)
         self.bu4 = C2f(w2 + w3, w3, 1, shortcut=False)
-        self.down4 = Conv(w3, w3, 3, 2)
-        self.bu5 = C2f(w3 + w4, w4, 1, shortcut=False)
-        self.heads = nn.ModuleList(HeadLevel(c, nc, head[0], head[1]) for c in (w2, w3, w4))
+        if strides[0] == 8:
+            self.down4 = Conv(w3, w3, 3, 2)
+            self.bu5 = C2f(w3 + w4, w4, 1, shortcut=False)
+            self.heads = nn.ModuleList(HeadLevel(c, nc, head[0], head[1]) for c in (w2, w3, w4))
+        else:
+            # Stride 4: one more top-down step onto the stride-4 stage, the bottom-up path starts
+            # there, and P5 only feeds context into the top-down path.
+            c2 = w1 * 3 // 4
+            self.td2 = C2f(w2 + w1, c2, 1, shortcut=False)
+            self.down2 = Conv(c2, c2, 3, 2)
+            self.bu3 = C2f(c2 + w2, w2, 1, shortcut=False)
+            self.heads = nn.ModuleList([LightHeadLevel(c2, nc, c2, head[0]),
+                                        HeadLevel(w2, nc, head[0], head[1]), HeadLevel(w3, nc, head[0], head[1])])
         self._init_bias()
 
     def _init_bias(self):
         # Class prior as in YOLOv8: few objects per image, so start with low scores.
         import math
-        for head, s in zip(self.heads, STRIDES):
+        for head, s in zip(self.heads, self.strides):
             head.box[-1].bias.data[:] = 1.0
             head.cls[-1].bias.data[:] = math.log(5 / self.nc / (640 / s) ** 2)
 
     def forward(self, x):
-        p3 = self.s3(self.s2(self.stem(x)))
+        p2 = self.s2(self.stem(x))
+        p3 = self.s3(p2)
         p4 = self.s4(p3)
         p5 = self.s5(p4)
         n4 = self.td4(torch.cat((self.up(p5), p4), 1))
-        o3 = self.td3(torch.cat((self.up(n4), p3), 1))
-        o4 = self.bu4(torch.cat((self.down3(o3), n4), 1))
-        o5 = self.bu5(torch.cat((self.down4(o4), p5), 1))
-        return [h(f) for h, f in zip(self.heads, (o3, o4, o5))]
+        if self.strides[0] == 8:
+            o3 = self.td3(torch.cat((self.up(n4), p3), 1))
+            o4 = self.bu4(torch.cat((self.down3(o3), n4), 1))
+            o5 = self.bu5(torch.cat((self.down4(o4), p5), 1))
+            levels = (o3, o4, o5)
+        else:
+            n3 = self.td3(torch.cat((self.up(n4), p3), 1))
+            o2 = self.td2(torch.cat((self.up(n3), p2), 1))
+            o3 = self.bu3(torch.cat((self.down2(o2), n3), 1))
+            o4 = self.bu4(torch.cat((self.down3(o3), n4), 1))
+            levels = (o2, o3, o4)
+        return [h(f) for h, f in zip(self.heads, levels)]
 
     def fuse(self):
         for m in self.modules():

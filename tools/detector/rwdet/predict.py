@@ -20,7 +20,7 @@ def to_tensor(images):
 def predict(model, images, min_score, nms_iou=0.5):
     """-> one (boxes [k, 4], classes [k], scores [k]) per image, highest score first: the best class
     of each anchor, at least min_score (a float or one per class), per-class NMS."""
-    out = decode_maps(model(to_tensor(images)), model.nc).permute(0, 2, 1).numpy()  # [B, A, 4 + nc]
+    out = decode_maps(model(to_tensor(images)), model.nc, model.strides).permute(0, 2, 1).numpy()  # [B, A, 4 + nc]
     thr = np.broadcast_to(np.asarray(min_score, np.float32), (model.nc,))
     res = []
     for o in out:

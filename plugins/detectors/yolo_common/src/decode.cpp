@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numeric>
 
 #include <roadwork/geometry.h>
@@ -26,22 +27,48 @@ std::string shapes_string(const std::vector<Tensor>& outputs) {
   return s.empty() ? "(no outputs)" : s;
 }
 
-const char* layout_name(Layout l) { return l == Layout::kDecoded ? "decoded [1, 4+nc, N]" : "raw three-map head"; }
+const char* layout_name(Layout l) { return l == Layout::kDecoded ? "decoded [1, 4+nc, N]" : "raw head maps"; }
+
+std::string strides_string(const OutputLayout& l) {
+  std::string s;
+  for (std::size_t i = 0; i < l.strides.size(); ++i) s += (i ? "/" : " at strides ") + std::to_string(l.strides[i]);
+  return s;
+}
+
+const std::vector<std::vector<int>>& known_level_sets() {
+  static const std::vector<std::vector<int>> sets = {{8, 16, 32}, {4, 8, 16}, {4, 8, 16, 32}, {8, 16, 32, 64}};
+  return sets;
+}
 
 namespace {
 
-int expected_anchors(int w, int h) {
+int anchors_of(const std::vector<int>& strides, int w, int h) {
   int n = 0;
-  for (int s : {8, 16, 32}) n += (w / s) * (h / s);
+  for (int s : strides) n += (w / s) * (h / s);
   return n;
 }
 
+std::string joined(const std::vector<int>& v, const char* sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + std::to_string(v[i]);
+  return s;
+}
+
 Status layout_error(const std::vector<Tensor>& outputs, int w, int h, const std::string& why) {
-  const int n = expected_anchors(w, h);
+  std::string counts;
+  for (const auto& set : known_level_sets())
+    counts += (counts.empty() ? "" : ", ") + std::to_string(anchors_of(set, w, h)) + " for strides " + joined(set, "/");
   return Status::invalid("model outputs " + shapes_string(outputs) + " fit no known YOLO layout (" + why +
-                         "); expected either one decoded output [1, 4+nc, " + std::to_string(n) +
-                         "] or three raw maps [1, 64+nc, H, W] at strides 8/16/32 for the " + std::to_string(w) + "x" +
-                         std::to_string(h) + " input");
+                         "); expected either one decoded output [1, 4+nc, N] (N = " + counts +
+                         ") or one raw map [1, 64+nc, H/s, W/s] per head level, s among 4/8/16/32/64, for the " +
+                         std::to_string(w) + "x" + std::to_string(h) + " input");
+}
+
+// The stride whose grid the map is for this input, or 0.
+int stride_of(const Tensor& t, int w, int h) {
+  for (int s : kLevelStrides)
+    if (t.shape[2] == h / s && t.shape[3] == w / s) return s;
+  return 0;
 }
 
 }  // namespace
@@ -51,41 +78,45 @@ Status detect_layout(const std::vector<Tensor>& outputs, int w, int h, OutputLay
   if (outputs.size() == 1) {
     const auto& t = outputs[0];
     if (t.shape.size() != 3 || t.shape[0] != 1) return layout_error(outputs, w, h, "a single output must be 3-D with batch 1");
-    const int n = expected_anchors(w, h);
+    auto known = [&](int n) {
+      for (const auto& set : known_level_sets())
+        if (anchors_of(set, w, h) == n) return true;
+      return false;
+    };
     int c = 0;
-    if (t.shape[2] == n) c = t.shape[1];
-    else if (t.shape[1] == n) { c = t.shape[2]; l.transposed = true; }
-    else return layout_error(outputs, w, h, "anchor count differs from " + std::to_string(n));
+    if (known(t.shape[2])) c = t.shape[1];
+    else if (known(t.shape[1])) { c = t.shape[2]; l.transposed = true; }
+    else return layout_error(outputs, w, h, "no dimension is the anchor count of a known level set");
     if (c <= 4) return layout_error(outputs, w, h, "no class channels");
     l.layout = Layout::kDecoded;
     l.num_classes = c - 4;
     *out = l;
     return Status::ok();
   }
-  if (outputs.size() == 3) {
-    std::array<int, 3> idx{{0, 1, 2}};
-    for (const auto& t : outputs)
-      if (t.shape.size() != 4 || t.shape[0] != 1) return layout_error(outputs, w, h, "raw maps must be 4-D with batch 1");
-    std::sort(idx.begin(), idx.end(), [&](int a, int b) {
-      return outputs[a].shape[2] * outputs[a].shape[3] > outputs[b].shape[2] * outputs[b].shape[3];
-    });
-    const int c = outputs[idx[0]].shape[1];
-    for (int k = 0; k < 3; ++k) {
-      const auto& t = outputs[idx[k]];
-      const int s = l.strides[k];
-      if (t.shape[1] != c) return layout_error(outputs, w, h, "the three maps have different channel counts");
-      if (t.shape[2] != h / s || t.shape[3] != w / s)
-        return layout_error(outputs, w, h, "map " + t.shape_string() + " is not the stride-" + std::to_string(s) + " grid " +
-                                                std::to_string(h / s) + "x" + std::to_string(w / s));
-    }
-    if (c <= 4 * kRegMax) return layout_error(outputs, w, h, "fewer than 64 + 1 channels");
-    l.layout = Layout::kRawMaps;
-    l.num_classes = c - 4 * kRegMax;
-    l.order = idx;
-    *out = l;
-    return Status::ok();
+  if (outputs.size() < 2 || outputs.size() > std::size(kLevelStrides))
+    return layout_error(outputs, w, h, std::to_string(outputs.size()) + " outputs");
+  std::vector<int> stride(outputs.size());
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& t = outputs[i];
+    if (t.shape.size() != 4 || t.shape[0] != 1) return layout_error(outputs, w, h, "raw maps must be 4-D with batch 1");
+    if (t.shape[1] != outputs[0].shape[1]) return layout_error(outputs, w, h, "the maps have different channel counts");
+    stride[i] = stride_of(t, w, h);
+    if (stride[i] == 0) return layout_error(outputs, w, h, "map " + t.shape_string() + " is the grid of no stride");
   }
-  return layout_error(outputs, w, h, std::to_string(outputs.size()) + " outputs");
+  std::vector<int> idx(outputs.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(), [&](int a, int b) { return stride[a] < stride[b]; });
+  for (std::size_t k = 1; k < idx.size(); ++k)
+    if (stride[idx[k]] == stride[idx[k - 1]])
+      return layout_error(outputs, w, h, "two maps on the stride-" + std::to_string(stride[idx[k]]) + " grid");
+  const int c = outputs[0].shape[1];
+  if (c <= 4 * kRegMax) return layout_error(outputs, w, h, "fewer than 64 + 1 channels");
+  l.layout = Layout::kRawMaps;
+  l.num_classes = c - 4 * kRegMax;
+  l.order = idx;
+  for (int i : idx) l.strides.push_back(stride[i]);
+  *out = l;
+  return Status::ok();
 }
 
 namespace {
@@ -120,7 +151,7 @@ void decode_raw(const std::vector<Tensor>& outputs, const OutputLayout& l, const
     const float p = std::clamp(thr[c], 1e-7f, 1.0f - 1e-7f);
     logit_thr[c] = std::log(p / (1.0f - p));
   }
-  for (int k = 0; k < 3; ++k) {
+  for (std::size_t k = 0; k < l.order.size(); ++k) {
     const Tensor& t = outputs[l.order[k]];
     const int gh = t.shape[2], gw = t.shape[3], hw = gh * gw;
     const float stride = static_cast<float>(l.strides[k]);

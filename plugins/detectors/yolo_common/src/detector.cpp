@@ -22,7 +22,7 @@ std::string join(const std::vector<std::string>& v) {
 
 void declare_options(Contract& c) {
   c.option_path("model").mandatory().existing().describe(
-      "model file: ONNX (yolo_opencv) or TorchScript (yolo_torch), decoded or raw three-map head");
+      "model file: ONNX (yolo_opencv) or TorchScript (yolo_torch), decoded or raw head maps");
   c.option_strings("class_names", {}).describe(
       "class names in model order; empty: the model's `names` metadata (Ultralytics), else the four roadwork classes");
   c.option_int("input_width", 640).range(32, 4096).describe("network input width (px), a multiple of 32");
@@ -124,7 +124,7 @@ Status Detector::open(const DetectorConfig& cfg, std::unique_ptr<Backend> backen
                            "] is a roadwork class (barrier, traffic_cone, panel_pass_left, panel_pass_right)");
   if (log)
     log(LogLevel::kInfo, std::string(backend_->name()) + " model " + cfg.model + ": " + layout_name(layout_.layout) +
-                             ", outputs " + shapes_string(outputs_) + ", classes [" + join(names_) + "] from " + names_from);
+                             strides_string(layout_) + ", outputs " + shapes_string(outputs_) + ", classes [" + join(names_) + "] from " + names_from);
   return Status::ok();
 }
 
@@ -162,7 +162,7 @@ Status Detector::run_image(const cv::Mat& image, bool is_bgr, Detections* out) {
   const cv::Mat blob = make_input_blob(image, is_bgr, lb);
   Status s = backend_->run(blob, &outputs_);
   if (!s) return s;
-  if (outputs_.size() != (layout_.layout == Layout::kDecoded ? 1u : 3u))
+  if (outputs_.size() != (layout_.layout == Layout::kDecoded ? 1u : layout_.order.size()))
     return Status::internal("model output count changed after open: " + shapes_string(outputs_));
   auto kept = nms_per_class(decode(outputs_, layout_, model_thresholds_), cfg_.nms_iou, cfg_.max_detections);
   out->image_width = image.cols;

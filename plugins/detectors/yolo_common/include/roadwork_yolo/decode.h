@@ -2,12 +2,12 @@
 //
 //   decoded   one tensor [1, 4 + nc, N] (or its transpose [1, N, 4 + nc]): cx, cy, w, h, then
 //             class scores already through the sigmoid (Ultralytics' standard export)
-//   raw maps  three tensors [1, 4*reg_max + nc, H, W] at strides 8/16/32, in any order: per
-//             side a softmax over reg_max bins, its expectation is the distance (in strides)
-//             from the anchor point (cell centre) to that side; class logits need the sigmoid
+//   raw maps  one tensor [1, 4*reg_max + nc, H/s, W/s] per head level, in any order, its stride
+//             s read from its grid (8/16/32 as a rule; 4 to 64 in P2/P6 variants): per side a
+//             softmax over reg_max bins, its expectation is the distance (in strides) from the
+//             anchor point (cell centre) to that side; class logits need the sigmoid
 #pragma once
 
-#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,10 +38,19 @@ const char* layout_name(Layout l);
 struct OutputLayout {
   Layout layout = Layout::kDecoded;
   int num_classes = 0;
-  bool transposed = false;           // decoded only: [1, N, 4 + nc]
-  std::array<int, 3> order{{0, 1, 2}};  // raw only: output indices sorted by spatial size, largest first
-  std::array<int, 3> strides{{8, 16, 32}};
+  bool transposed = false;  // decoded only: [1, N, 4 + nc]
+  std::vector<int> order;    // raw only: output indices, finest grid first
+  std::vector<int> strides;  // raw only: the stride of each of those outputs
 };
+
+// Strides a head level may have, and the level sets a decoded output's anchor count is checked
+// against: YOLOv8/YOLO11 (8/16/32), their P2 (4/8/16/32) and P6 (8/16/32/64) variants, and the
+// embedded model's 4/8/16.
+inline constexpr int kLevelStrides[] = {4, 8, 16, 32, 64};
+const std::vector<std::vector<int>>& known_level_sets();
+
+// " at strides 4/8/16" for raw maps, empty for a decoded output (for log lines).
+std::string strides_string(const OutputLayout& layout);
 
 // Recognises the layout; a clear error with every output shape when it fits neither.
 Status detect_layout(const std::vector<Tensor>& outputs, int input_width, int input_height, OutputLayout* layout);
