@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <roadwork/parse.h>
+
 #include "cli.h"
 #include "roadwork_core/run_graph.h"
 #include "roadwork_core/text.h"
@@ -81,9 +83,7 @@ int cmd_run(const Args& args) {
       req.mode = core::Mode::kRealtime;
     } else if (a == "--speed") {
       if (!need_value(i)) return 2;
-      char* end = nullptr;
-      req.speed = std::strtod(args[++i].c_str(), &end);
-      if (*end || req.speed < 0) {
+      if (!parse_number(args[++i], &req.speed) || req.speed < 0) {
         std::fprintf(stderr, "roadwork run: --speed expects a number >= 0\n");
         return 2;
       }

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include <roadwork/parse.h>
+
 #include "roadwork_core/text.h"
 
 namespace roadwork::core {
@@ -368,13 +370,11 @@ class Expander {
       } else {
         for (const auto& [k, v] : q->entries) {
           if (k == "size") {
-            try {
-              const int s = std::stoi(v.scalar);
-              if (s < 1 || s > 1'000'000) throw std::out_of_range("size");
-              spec_node.queue.size = s;
-            } catch (...) {
+            long long s = 0;
+            if (v.kind == RawValue::Kind::kScalar && parse_integer(v.scalar, &s) && s >= 1 && s <= 1'000'000)
+              spec_node.queue.size = static_cast<int>(s);
+            else
               diags_.add(v.loc, full_name, "queue.size", "queue size must be an integer from 1 to 1000000, got '" + v.scalar + "'");
-            }
           } else if (k == "drop") {
             if (v.scalar == "drop_oldest") spec_node.queue.drop = DropPolicy::kDropOldest;
             else if (v.scalar == "drop_newest") spec_node.queue.drop = DropPolicy::kDropNewest;

@@ -1,9 +1,9 @@
 #include "roadwork_core/option_values.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
+
+#include <roadwork/parse.h>
 
 #include "roadwork_core/text.h"
 
@@ -20,23 +20,14 @@ bool parse_bool(const RawValue& v, bool* out) {
 }
 
 bool parse_int(const RawValue& v, std::int64_t* out) {
-  if (v.kind != RawValue::Kind::kScalar || v.scalar.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const long long x = std::strtoll(v.scalar.c_str(), &end, 10);
-  if (errno != 0 || end == v.scalar.c_str() || *end != '\0') return false;
+  long long x = 0;
+  if (v.kind != RawValue::Kind::kScalar || !parse_integer(v.scalar, &x)) return false;
   *out = x;
   return true;
 }
 
 bool parse_double(const RawValue& v, double* out) {
-  if (v.kind != RawValue::Kind::kScalar || v.scalar.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  const double x = std::strtod(v.scalar.c_str(), &end);
-  if (errno != 0 || end == v.scalar.c_str() || *end != '\0' || !std::isfinite(x)) return false;
-  *out = x;
-  return true;
+  return v.kind == RawValue::Kind::kScalar && parse_number(v.scalar, out);
 }
 
 std::string range_text(const OptionSpec& s) {

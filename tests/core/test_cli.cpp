@@ -65,6 +65,11 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("--set expects NODE.OPTION=VALUE"), std::string::npos);
   EXPECT_EQ(run("plugins example.nothing").code, 2);
+  for (const char* speed : {"nan", "fast", "''", "-1"}) {
+    r = run(std::string("run a.yaml --speed ") + speed);
+    EXPECT_EQ(r.code, 2) << speed;
+    EXPECT_NE(r.output.find("--speed expects a number >= 0"), std::string::npos) << r.output;
+  }
 }
 
 TEST(Cli, RunWritesOutputsAndStats) {

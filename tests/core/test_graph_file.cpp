@@ -81,6 +81,14 @@ TEST(GraphFile, StructuralProblemsAllReported) {
   EXPECT_TRUE(rwtest::has_diag(d, {"policy 'sometimes'"}, 11));
 }
 
+TEST(GraphFile, QueueSizeMustBeAWholeNumberInRange) {
+  for (const char* bad : {"8x", "0", "2.5", "''", "[4]"}) {
+    Diagnostics d;
+    load_graph_text(std::string("nodes:\n  - name: a\n    type: t\n    queue: {size: ") + bad + "}\n", "/tmp/g.yaml", {}, d);
+    EXPECT_TRUE(rwtest::has_diag(d, {"queue size must be an integer from 1 to 1000000"}, 4)) << bad;
+  }
+}
+
 TEST(GraphFile, DuplicateKeyReported) {
   Diagnostics d;
   load_graph_text("nodes:\n  - name: a\n    type: t\n    name: b\n", "/tmp/g.yaml", {}, d);

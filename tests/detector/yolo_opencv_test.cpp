@@ -119,6 +119,7 @@ TEST(ClassNames, UltralyticsDictListAndJson) {
   EXPECT_FALSE(yolo::parse_names("{0: 'a', 2: 'b'}", &n).is_ok());
   EXPECT_FALSE(yolo::parse_names("barrier", &n).is_ok());
   EXPECT_FALSE(yolo::parse_names("{0: 'a',", &n).is_ok());
+  EXPECT_FALSE(yolo::parse_names("{99999999999999999999: 'a'}", &n).is_ok());  // no overflow, no throw
 }
 
 TEST(ClassNames, MapToObjectClasses) {

@@ -244,5 +244,22 @@ TEST(ToolRenderDataset, BadSkyWeightsExitTwoAndSayWhatIsExpected) {
   EXPECT_FALSE(std::filesystem::exists(out)) << "nothing is rendered on a usage error";
 }
 
+TEST(ToolRenderDataset, SpeedsThatAreNoNumberExitTwo) {
+  // "nan" passed every range check before the strict parse: nan <= 0 and nan > 250 are false.
+  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_validate_test";
+  std::filesystem::create_directories(dir);
+  const std::string log = (dir / "speed.txt").string(), out = (dir / "speed_out").string();
+  const std::string tool = std::string(ROADWORK_BINARY_DIR) + "/bin/roadwork-sim";
+  for (const std::string v : {"nan", "50,nan", "inf", "50x", "0"}) {
+    const int rc = std::system((tool + " render-dataset --out " + out + " --all --speeds " + v + " > " + log + " 2>&1").c_str());
+    ASSERT_TRUE(WIFEXITED(rc));
+    EXPECT_EQ(WEXITSTATUS(rc), 2) << v;
+    std::stringstream text;
+    text << std::ifstream(log).rdbuf();
+    EXPECT_NE(text.str().find("render-dataset: bad speed"), std::string::npos) << text.str();
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 }  // namespace
 }  // namespace roadwork::sim

@@ -19,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 #include <roadwork/geometry.h>
 #include <roadwork/opencv.h>
+#include <roadwork/parse.h>
 #include <roadwork/testing.h>
 
 #include "detector_metrics.h"
@@ -58,12 +59,6 @@ struct Frame {
   std::string sky;  // the drive's sky from frames.jsonl; empty where the set does not say
   evaldet::GroundTruth truth;
 };
-
-bool parse_double(const std::string& s, double* out) {
-  char* end = nullptr;
-  *out = std::strtod(s.c_str(), &end);
-  return !s.empty() && end && *end == '\0' && std::isfinite(*out);
-}
 
 bool read_labels(const std::string& path, int w, int h, evaldet::GroundTruth* gt) {
   std::ifstream f(path);
@@ -392,14 +387,14 @@ int main(int argc, char** argv) {
     else if (a == "--out") out_dir = value("a folder");
     else if (a == "--iou") {
       const std::string v = value("a number");
-      if (!parse_double(v, &iou)) {
+      if (!parse_number(v, &iou)) {
         std::cerr << "eval-detector: --iou expects a number in (0, 1], got '" << v << "'\n";
         return 2;
       }
     } else if (a == "--limit") {
       const std::string v = value("a count");
       double n = 0;
-      if (!parse_double(v, &n) || n < 1 || n != std::floor(n)) {
+      if (!parse_number(v, &n) || n < 1 || n != std::floor(n)) {
         std::cerr << "eval-detector: --limit expects a whole number of frames >= 1, got '" << v << "'\n";
         return 2;
       }
@@ -446,7 +441,7 @@ int main(int argc, char** argv) {
   for (int c = 0; c < kNumClasses; ++c) {
     if (auto it = sets.find(kThresholdOption[c]); it != sets.end()) {
       double v = 0;
-      if (!parse_double(it->second, &v) || v < 0 || v > 1) {
+      if (!parse_number(it->second, &v) || v < 0 || v > 1) {
         std::cerr << "eval-detector: --set " << it->first << " expects a confidence in [0, 1], got '" << it->second << "'\n";
         return 2;
       }

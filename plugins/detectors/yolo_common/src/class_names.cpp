@@ -5,6 +5,7 @@
 #include <map>
 
 #include <roadwork/messages.h>
+#include <roadwork/parse.h>
 
 namespace roadwork::yolo {
 
@@ -27,18 +28,25 @@ bool read_quoted(const std::string& s, std::size_t* i, std::string* out) {
   return true;
 }
 
+// Digits only, and few enough for an int: a class index.
+bool class_index(const std::string& digits, int* v) {
+  long long x = 0;
+  if (digits.empty() || !std::all_of(digits.begin(), digits.end(), ::isdigit) || !parse_integer(digits, &x) || x > 1'000'000)
+    return false;
+  *v = static_cast<int>(x);
+  return true;
+}
+
 bool read_int(const std::string& s, std::size_t* i, int* v) {
   std::size_t start = *i;
   // JSON object keys are quoted: "0": "barrier"
   std::string quoted;
   if (read_quoted(s, i, &quoted)) {
-    if (quoted.empty() || !std::all_of(quoted.begin(), quoted.end(), ::isdigit)) { *i = start; return false; }
-    *v = std::stoi(quoted);
+    if (!class_index(quoted, v)) { *i = start; return false; }
     return true;
   }
   while (*i < s.size() && std::isdigit(static_cast<unsigned char>(s[*i]))) ++*i;
-  if (*i == start) return false;
-  *v = std::stoi(s.substr(start, *i - start));
+  if (*i == start || !class_index(s.substr(start, *i - start), v)) { *i = start; return false; }
   return true;
 }
 

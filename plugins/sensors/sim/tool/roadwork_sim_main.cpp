@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <roadwork/parse.h>
+
 #include "roadwork_sim/dataset.h"
 #include "roadwork_sim/renderer.h"
 #include "roadwork_sim/topdown.h"
@@ -27,6 +29,8 @@
 
 namespace fs = std::filesystem;
 using namespace roadwork::sim;
+using roadwork::parse_integer;
+using roadwork::parse_number;
 
 namespace {
 
@@ -55,17 +59,6 @@ struct Args {
   const std::string& peek() const { return v[i]; }
   std::string next() { return v[i++]; }
 };
-
-bool parse_int(const std::string& s, long long* out) {
-  char* end = nullptr;
-  *out = std::strtoll(s.c_str(), &end, 10);
-  return end && *end == '\0' && !s.empty();
-}
-bool parse_double(const std::string& s, double* out) {
-  char* end = nullptr;
-  *out = std::strtod(s.c_str(), &end);
-  return end && *end == '\0' && !s.empty();
-}
 
 int usage_error(const std::string& msg) {
   std::cerr << "roadwork-sim: " << msg << "\n\n" << kUsageText;
@@ -117,8 +110,8 @@ int cmd_view(Args& a) {
     long long n;
     if (s == "--help" || s == "-h") { std::cout << kUsageText; return kOk; }
     if (s == "-o" || s == "--out") { if (!a.more()) return usage_error("view: -o needs a file"); out = a.next(); }
-    else if (s == "--seed") { if (!a.more() || !parse_int(a.next(), &n)) return usage_error("view: --seed needs an integer"); bo.seed = n; }
-    else if (s == "--size") { if (!a.more() || !parse_int(a.next(), &n) || n < 200) return usage_error("view: --size needs pixels >= 200"); to.max_size = static_cast<int>(n); }
+    else if (s == "--seed") { if (!a.more() || !parse_integer(a.next(), &n)) return usage_error("view: --seed needs an integer"); bo.seed = n; }
+    else if (s == "--size") { if (!a.more() || !parse_integer(a.next(), &n) || n < 200) return usage_error("view: --size needs pixels >= 200"); to.max_size = static_cast<int>(n); }
     else if (s == "--no-scenery") to.scenery = false;
     else if (!s.empty() && s[0] == '-') return usage_error("view: unknown option " + s);
     else if (file.empty()) file = s;
@@ -146,9 +139,9 @@ int cmd_frame(Args& a) {
     double x;
     if (s == "--help" || s == "-h") { std::cout << kUsageText; return kOk; }
     if (s == "-o" || s == "--out") { if (!a.more()) return usage_error("frame: -o needs a file"); out = a.next(); }
-    else if (s == "-t") { if (!a.more() || !parse_double(a.next(), &t) || t < 0) return usage_error("frame: -t needs seconds >= 0"); }
-    else if (s == "--speed") { if (!a.more() || !parse_double(a.next(), &x) || x <= 0 || x > 250) return usage_error("frame: --speed needs km/h in (0, 250]"); bo.speed_kmh = x; }
-    else if (s == "--seed") { if (!a.more() || !parse_int(a.next(), &n)) return usage_error("frame: --seed needs an integer"); bo.seed = n; }
+    else if (s == "-t") { if (!a.more() || !parse_number(a.next(), &t) || t < 0) return usage_error("frame: -t needs seconds >= 0"); }
+    else if (s == "--speed") { if (!a.more() || !parse_number(a.next(), &x) || x <= 0 || x > 250) return usage_error("frame: --speed needs km/h in (0, 250]"); bo.speed_kmh = x; }
+    else if (s == "--seed") { if (!a.more() || !parse_integer(a.next(), &n)) return usage_error("frame: --seed needs an integer"); bo.seed = n; }
     else if (s == "--boxes") boxes = true;
     else if (s == "--no-distortion") ro.distortion = false;
     else if (!s.empty() && s[0] == '-') return usage_error("frame: unknown option " + s);
@@ -211,14 +204,14 @@ int cmd_render_dataset(Args& a) {
       std::stringstream ss(a.next());
       std::string item;
       while (std::getline(ss, item, ',')) {
-        if (!parse_double(item, &x) || x <= 0 || x > 250) return usage_error("render-dataset: bad speed '" + item + "'");
+        if (!parse_number(item, &x) || x <= 0 || x > 250) return usage_error("render-dataset: bad speed '" + item + "'");
         opt.speeds_kmh.push_back(x);
       }
     } else if (s == "--every") {
-      if (!a.more() || !parse_int(a.next(), &n) || n < 1) return usage_error("render-dataset: --every needs an integer >= 1");
+      if (!a.more() || !parse_integer(a.next(), &n) || n < 1) return usage_error("render-dataset: --every needs an integer >= 1");
       opt.every = static_cast<int>(n);
     } else if (s == "--seed") {
-      if (!a.more() || !parse_int(a.next(), &n)) return usage_error("render-dataset: --seed needs an integer");
+      if (!a.more() || !parse_integer(a.next(), &n)) return usage_error("render-dataset: --seed needs an integer");
       opt.seed = n;
     } else if (s == "--size") {
       if (!a.more()) return usage_error("render-dataset: --size needs WxH or full");
@@ -227,13 +220,13 @@ int cmd_render_dataset(Args& a) {
       else {
         const auto xpos = v.find('x');
         long long w, h;
-        if (xpos == std::string::npos || !parse_int(v.substr(0, xpos), &w) || !parse_int(v.substr(xpos + 1), &h) || w < 32 || h < 32 || w > 8192 || h > 8192)
+        if (xpos == std::string::npos || !parse_integer(v.substr(0, xpos), &w) || !parse_integer(v.substr(xpos + 1), &h) || w < 32 || h < 32 || w > 8192 || h > 8192)
           return usage_error("render-dataset: --size expects WxH (e.g. 640x352) or full");
         opt.width = static_cast<int>(w);
         opt.height = static_cast<int>(h);
       }
     } else if (s == "--background-fraction") {
-      if (!a.more() || !parse_double(a.next(), &x) || x < 0 || x >= 1) return usage_error("render-dataset: --background-fraction needs 0 <= F < 1");
+      if (!a.more() || !parse_number(a.next(), &x) || x < 0 || x >= 1) return usage_error("render-dataset: --background-fraction needs 0 <= F < 1");
       opt.background_fraction = x;
     } else if (s == "--no-variation") {
       opt.variation = false;
@@ -245,7 +238,7 @@ int cmd_render_dataset(Args& a) {
       std::string item;
       std::vector<double> w;
       while (std::getline(ss, item, ',')) {
-        if (!parse_double(item, &x) || !(x >= 0) || x > 1e6) return usage_error(bad);
+        if (!parse_number(item, &x) || !(x >= 0) || x > 1e6) return usage_error(bad);
         w.push_back(x);
       }
       if (w.size() != 3 || w[0] + w[1] + w[2] <= 0) return usage_error(bad);
