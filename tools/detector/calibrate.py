@@ -22,7 +22,7 @@ def main():
     import torch
     torch.set_num_threads(2)
     model, ck = load_checkpoint(a.checkpoint)
-    model, info = calibrate(model, a.data)
+    model, info = calibrate(model, a.data, names=ck["names"])
     save_checkpoint(a.out, model, ck["names"], {"calibration": info})
 
 

@@ -34,7 +34,7 @@ def main():
     calib = [d for d in (os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps")) if os.path.isdir(d)]
     # BN statistics from full frames of the training scenarios (the calibration renders)
     recalibrate_bn(model, Dataset(calib, log=log, every=3), rng)
-    model, info = calibrate(model, calib, log)
+    model, info = calibrate(model, calib, log, names=ck["names"])
     val_dir = os.path.join(a.work, "val")
     val = quick_eval(model, Dataset([val_dir], log=log), model.nc) if os.path.isdir(val_dir) else None
     if val:

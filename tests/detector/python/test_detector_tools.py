@@ -19,6 +19,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "tools", "detector"))
 
 from convert_ultralytics import convert  # noqa: E402
+from rwdet.calibrate import apply as apply_calibration, fit_per_class  # noqa: E402
 from rwdet.data import Augmenter, Dataset, letterbox, letterbox_params  # noqa: E402
 from rwdet.decode import OpenCVDecoded, UltralyticsDecoded, decode_maps  # noqa: E402
 from rwdet.export import export_all  # noqa: E402
@@ -99,6 +100,37 @@ class Exports(unittest.TestCase):
             conv_md = {p.key: p.value for p in onnx.load(conv).metadata_props}
             self.assertEqual(conv_md["names"], md["names"])
             self.assertEqual(conv_md["roadwork_layout"], "raw")
+
+
+class Calibration(unittest.TestCase):
+    def test_each_class_gets_its_own_fit_unless_it_has_too_few_boxes(self):
+        rng = np.random.default_rng(4)
+        z = rng.normal(0, 2, 3000)
+        cls = np.repeat([0, 1, 2], 1000)
+        cls[:10] = 3  # ten boxes of class 3: too few for a fit of their own
+        # class 0 is right less often than its logit says, class 1 more often
+        p = 1 / (1 + np.exp(-np.where(cls == 0, 2 * z - 1, np.where(cls == 1, 0.5 * z + 1, z))))
+        hits = (rng.random(3000) < p).astype(np.float64)
+        ab, info = fit_per_class(z, hits, cls, ["a", "b", "c", "d"])
+        self.assertAlmostEqual(ab[0][0], 2.0, delta=0.3)
+        self.assertAlmostEqual(ab[0][1], -1.0, delta=0.3)
+        self.assertAlmostEqual(ab[1][0], 0.5, delta=0.15)
+        self.assertAlmostEqual(ab[1][1], 1.0, delta=0.25)
+        self.assertEqual(info["classes"]["d"]["fit"], "pooled")
+        self.assertEqual(ab[3], (info["pooled"]["a"], info["pooled"]["b"]))
+        self.assertEqual(info["classes"]["a"]["boxes"], 990)
+
+    def test_folded_fits_map_each_class_logit(self):
+        m = tiny()
+        x = torch.rand(1, 3, 352, 640)
+        ab = [(2.0, -1.0), (0.5, 0.25), (1.0, 0.0), (3.0, 2.0)]
+        with torch.no_grad():
+            before = [t[:, 64:] for t in m(x)]
+            apply_calibration(m, ab)
+            after = [t[:, 64:] for t in m(x)]
+        for b, a in zip(before, after):
+            for c, (k, d) in enumerate(ab):
+                self.assertLess((a[:, c] - (k * b[:, c] + d)).abs().max().item(), 1e-4)
 
 
 class Letterbox(unittest.TestCase):

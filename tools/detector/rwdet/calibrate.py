@@ -2,11 +2,14 @@
 
 Task-aligned training makes a class score track the box IoU it expects, so a far panel a few
 pixels wide tops out near 0.6 even when it is certainly a panel, and the paper's thresholds
-(0.75 / 0.70) would drop it. Calibration maps each class logit z to a*z + b, fitted so that the
-score is the probability that the box is a true positive (same class, IoU >= MATCH_IOU, the
-evaluation's matching rule) on renders of the training scenarios at another seed. a and b are
-folded into the last 1x1 convolution of each class branch, so every export form carries them and
-nothing changes at inference.
+(0.75 / 0.70) would drop it. Calibration maps the logit z of class c to a_c*z + b_c, fitted so
+that the score is the probability that a box of that class is a true positive (same class,
+IoU >= MATCH_IOU, the evaluation's matching rule) on renders of the training scenarios at
+another seed. One fit per class, because the classes are not equally confident: with one fit for
+all, barrier boxes at 0.75 were right 98 % of the time and pass-right boxes far less often. A
+class with too few boxes, or boxes all right or all wrong, takes the fit of all classes together.
+a_c and b_c are folded into output channel c of the last 1x1 convolution of each class branch,
+so every export form carries them and nothing changes at inference.
 """
 import numpy as np
 import torch
@@ -18,19 +21,21 @@ from .predict import HIT, IGNORED, frames, match, predict
 
 @torch.no_grad()
 def collect(model, roots, min_score=0.05, iou=MATCH_IOU, input_wh=(640, 352), every=1):
-    """(logit, is_true_positive) of every box the model reports above min_score after NMS; boxes
-    on unlabelled roadwork objects are left out."""
+    """(logit, is_true_positive, class) of every box the model reports above min_score after NMS;
+    boxes on unlabelled roadwork objects are left out."""
     model.eval()
-    logits, hits = [], []
+    logits, hits, classes = [], [], []
     for root in roots:
         ds = Dataset([root], *input_wh, log=lambda *_: None, every=every)
         for idx, images in frames(ds, batch=1):  # one frame at a time: the fit does not move with the batch size
             for j, (boxes, cls, score) in zip(idx, predict(model, images, min_score)):
                 status, _ = match(boxes, cls, ds.labels[j], ds.ignores[j], iou)
-                s = np.clip(score[status != IGNORED].astype(np.float64), 1e-6, 1 - 1e-6)
+                kept = status != IGNORED
+                s = np.clip(score[kept].astype(np.float64), 1e-6, 1 - 1e-6)
                 logits += list(np.log(s / (1 - s)))
-                hits += list((status[status != IGNORED] == HIT).astype(np.float64))
-    return np.array(logits, np.float64), np.array(hits, np.float64)
+                hits += list((status[kept] == HIT).astype(np.float64))
+                classes += list(cls[kept])
+    return np.array(logits, np.float64), np.array(hits, np.float64), np.array(classes, np.int64)
 
 
 def fit(logits, hits):
@@ -50,20 +55,51 @@ def fit(logits, hits):
     return float(p[0]), float(p[1])
 
 
+MIN_BOXES = 20
+
+
+def fittable(hits):
+    return len(hits) >= MIN_BOXES and hits.min() != hits.max()
+
+
 @torch.no_grad()
-def apply(model, a, b):
+def apply(model, ab):
+    """ab: one (a, b) per class."""
     for head in model.heads:
         conv = head.cls[-1]
-        conv.weight.mul_(a)
-        conv.bias.mul_(a).add_(b)
+        for c, (a, b) in enumerate(ab):
+            conv.weight[c].mul_(a)
+            conv.bias[c] = conv.bias[c] * a + b
     return model
 
 
-def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU):
-    logits, hits = collect(model, roots, every=every, iou=iou)
-    if len(hits) < 20 or hits.min() == hits.max():
+def fit_per_class(logits, hits, classes, names):
+    """One (a, b) per class, and what was fitted: a class whose boxes are not fittable takes the
+    fit of all boxes together."""
+    pooled = fit(logits, hits)
+    info = {"boxes": int(len(hits)), "true_positives": int(hits.sum()), "pooled": {"a": pooled[0], "b": pooled[1]},
+            "classes": {}}
+    ab = []
+    for c, name in enumerate(names):
+        m = classes == c
+        own = fittable(hits[m])
+        a, b = fit(logits[m], hits[m]) if own else pooled
+        ab.append((a, b))
+        info["classes"][name] = {"a": a, "b": b, "boxes": int(m.sum()), "true_positives": int(hits[m].sum()),
+                                 "fit": "own" if own else "pooled"}
+    return ab, info
+
+
+def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU, names=None):
+    logits, hits, classes = collect(model, roots, every=every, iou=iou)
+    if not fittable(hits):
         log(f"calibration skipped: {len(hits)} boxes, {int(hits.sum())} true")
         return model, None
-    a, b = fit(logits, hits)
-    log(f"score calibration: logit -> {a:.3f} * logit + {b:.3f} from {len(hits)} boxes ({int(hits.sum())} true positives)")
-    return apply(model, a, b), {"a": a, "b": b, "boxes": int(len(hits)), "true_positives": int(hits.sum())}
+    ab, info = fit_per_class(logits, hits, classes, names or [str(c) for c in range(model.nc)])
+    for name, c in info["classes"].items():
+        log(f"score calibration {name}: logit -> {c['a']:.3f} * logit + {c['b']:.3f} from {c['boxes']} boxes "
+            f"({c['true_positives']} true positives){'' if c['fit'] == 'own' else ', too few: the fit of all classes'}")
+    p = info["pooled"]
+    log(f"  (all classes together: {p['a']:.3f} * logit + {p['b']:.3f} from {info['boxes']} boxes, "
+        f"{info['true_positives']} true positives)")
+    return apply(model, ab), info
