@@ -18,11 +18,12 @@ def main():
     ap.add_argument("checkpoint")
     ap.add_argument("--data", nargs="+", required=True, help="rendered sets (render-dataset output) not used for training")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--per-class", action="store_true", help="one fit per class instead of one for all")
     a = ap.parse_args()
     import torch
     torch.set_num_threads(2)
     model, ck = load_checkpoint(a.checkpoint)
-    model, info = calibrate(model, a.data, names=ck["names"])
+    model, info = calibrate(model, a.data, names=ck["names"], per_class=a.per_class)
     save_checkpoint(a.out, model, ck["names"], {"calibration": info})
 
 

@@ -27,6 +27,7 @@ def main():
     ap.add_argument("--stem", default="roadwork_yolo")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--ultralytics-style", action="store_true")
+    ap.add_argument("--per-class-calibration", action="store_true", help="one calibration fit per class")
     a = ap.parse_args()
     torch.set_num_threads(2)
     rng = np.random.default_rng(a.seed)
@@ -34,7 +35,7 @@ def main():
     calib = [d for d in (os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps")) if os.path.isdir(d)]
     # BN statistics from full frames of the training scenarios (the calibration renders)
     recalibrate_bn(model, Dataset(calib, log=log, every=3), rng)
-    model, info = calibrate(model, calib, log, names=ck["names"])
+    model, info = calibrate(model, calib, log, names=ck["names"], per_class=a.per_class_calibration)
     val_dir = os.path.join(a.work, "val")
     val = quick_eval(model, Dataset([val_dir], log=log), model.nc) if os.path.isdir(val_dir) else None
     if val:

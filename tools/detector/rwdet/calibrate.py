@@ -2,14 +2,17 @@
 
 Task-aligned training makes a class score track the box IoU it expects, so a far panel a few
 pixels wide tops out near 0.6 even when it is certainly a panel, and the paper's thresholds
-(0.75 / 0.70) would drop it. Calibration maps the logit z of class c to a_c*z + b_c, fitted so
-that the score is the probability that a box of that class is a true positive (same class,
-IoU >= MATCH_IOU, the evaluation's matching rule) on renders of the training scenarios at
-another seed. One fit per class, because the classes are not equally confident: with one fit for
-all, barrier boxes at 0.75 were right 98 % of the time and pass-right boxes far less often. A
-class with too few boxes, or boxes all right or all wrong, takes the fit of all classes together.
-a_c and b_c are folded into output channel c of the last 1x1 convolution of each class branch,
-so every export form carries them and nothing changes at inference.
+(0.75 / 0.70) would drop it. Calibration maps each class logit z to a*z + b, fitted so that the
+score is the probability that the box is a true positive (same class, IoU >= MATCH_IOU, the
+evaluation's matching rule) on renders of the training scenarios at another seed. a and b are
+folded into the last 1x1 convolution of each class branch, so every export form carries them and
+nothing changes at inference.
+
+With per_class, each class c gets its own a_c, b_c (a class with too few boxes, or boxes all
+right or all wrong, takes the common fit). It makes the thresholds mean the same for every
+class and meets more frame-level targets, but it lowers the barrier threshold enough that
+single parked cars became confirmed roadworks in the accuracy study; it is off by default
+(models/README.md).
 """
 import numpy as np
 import torch
@@ -73,16 +76,16 @@ def apply(model, ab):
     return model
 
 
-def fit_per_class(logits, hits, classes, names):
-    """One (a, b) per class, and what was fitted: a class whose boxes are not fittable takes the
-    fit of all boxes together."""
+def fit_per_class(logits, hits, classes, names, per_class=True):
+    """One (a, b) per class, and what was fitted: a class whose boxes are not fittable (or every
+    class, without per_class) takes the fit of all boxes together."""
     pooled = fit(logits, hits)
     info = {"boxes": int(len(hits)), "true_positives": int(hits.sum()), "pooled": {"a": pooled[0], "b": pooled[1]},
             "classes": {}}
     ab = []
     for c, name in enumerate(names):
         m = classes == c
-        own = fittable(hits[m])
+        own = per_class and fittable(hits[m])
         a, b = fit(logits[m], hits[m]) if own else pooled
         ab.append((a, b))
         info["classes"][name] = {"a": a, "b": b, "boxes": int(m.sum()), "true_positives": int(hits[m].sum()),
@@ -90,16 +93,20 @@ def fit_per_class(logits, hits, classes, names):
     return ab, info
 
 
-def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU, names=None):
+def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU, names=None, per_class=False):
     logits, hits, classes = collect(model, roots, every=every, iou=iou)
     if not fittable(hits):
         log(f"calibration skipped: {len(hits)} boxes, {int(hits.sum())} true")
         return model, None
-    ab, info = fit_per_class(logits, hits, classes, names or [str(c) for c in range(model.nc)])
+    ab, info = fit_per_class(logits, hits, classes, names or [str(c) for c in range(model.nc)], per_class)
+    p = info["pooled"]
+    if not per_class:
+        log(f"score calibration: logit -> {p['a']:.3f} * logit + {p['b']:.3f} from {info['boxes']} boxes "
+            f"({info['true_positives']} true positives)")
+        return apply(model, ab), info
     for name, c in info["classes"].items():
         log(f"score calibration {name}: logit -> {c['a']:.3f} * logit + {c['b']:.3f} from {c['boxes']} boxes "
             f"({c['true_positives']} true positives){'' if c['fit'] == 'own' else ', too few: the fit of all classes'}")
-    p = info["pooled"]
     log(f"  (all classes together: {p['a']:.3f} * logit + {p['b']:.3f} from {info['boxes']} boxes, "
         f"{info['true_positives']} true positives)")
     return apply(model, ab), info
