@@ -52,7 +52,8 @@ HOLDOUT = ("left_lane_closure", "curve_barrier_closure", "intersection_blockage"
 # calibration, export) takes at most an hour on 2 free cores (51 min measured, models/README.md).
 STEPS = 8000
 # Head levels (rwdet/model.py): 8,16,32, or 4,8,16, which gives the elements of distant barrier
-# rows anchor cells of their own for about half as much again per step.
+# rows anchor cells of their own for about half as much again per step (models/README.md,
+# "A stride-4 level": better frames, but false roadworks in the study).
 LEVELS = "8,16,32"
 
 
@@ -322,6 +323,8 @@ def main():
     ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --seed 31 --size full",
                     help="render-dataset arguments of the calibration frames of drives without roadwork")
     ap.add_argument("--no-calibration", action="store_true", help="skip the score calibration (rwdet/calibrate.py)")
+    ap.add_argument("--per-class-calibration", action="store_true",
+                    help="one calibration fit per class instead of one for all (rwdet/calibrate.py)")
     ap.add_argument("--val-render-args", default="--speeds 50 --every 7 --seed 23 --size full --background-fraction 0.6",
                     help="arguments for render-dataset (validation set: the held-out scenarios)")
     ap.add_argument("--out", default="models", help="where the exported model goes")
@@ -463,7 +466,8 @@ def main():
     if a.sim and not a.no_calibration:
         calib_dirs = render_split(a.sim, os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps"),
                                   suite(a.scenario_dir, holdout, False), a.calib_render_args, a.calib_trap_render_args)
-        _, calibration = calibrate(ema.model, calib_dirs, log)
+        _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES,
+                                   per_class=a.per_class_calibration)
     written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES)
     if val is not None:
         history.append({"final_val": quick_eval(ema.model, val, nc)})
