@@ -15,6 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run_command.h"
+
 namespace roadwork::test {
 namespace {
 
@@ -24,20 +26,8 @@ const std::string kBin = std::string(ROADWORK_BINARY_DIR) + "/bin/";
 // One folder per test process: CTest runs each test in a process of its own, in parallel.
 const fs::path kDir = fs::path(ROADWORK_BINARY_DIR) / "tests" / "detector" / ("eval_cli_" + std::to_string(getpid()));
 
-struct ToolRun {
-  int rc = -1;
-  std::string text;  // stdout and stderr together
-};
-
-ToolRun run(const std::string& args) {
-  const std::string log = (kDir / "log.txt").string();
-  const int rc = std::system((kBin + "roadwork " + args + " > " + log + " 2>&1").c_str());
-  ToolRun r;
-  r.rc = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  std::stringstream ss;
-  ss << std::ifstream(log).rdbuf();
-  r.text = ss.str();
-  return r;
+rwtest::CommandRun run(const std::string& args) {
+  return rwtest::run_command(kBin + "roadwork " + args, (kDir / "log.txt").string());
 }
 
 // Labelled objects per class in a set's YOLO label files.
@@ -80,10 +70,10 @@ class EvalDetectorCli : public ::testing::Test {
 
 TEST_F(EvalDetectorCli, CountsAddUpOverallAndPerSky) {
   const fs::path out = kDir / "report";
-  const ToolRun r = run("eval-detector --model " + std::string(ROADWORK_SOURCE_DIR) + "/models/roadwork_yolo.onnx --data " +
+  const rwtest::CommandRun r = run("eval-detector --model " + std::string(ROADWORK_SOURCE_DIR) + "/models/roadwork_yolo.onnx --data " +
                     (kDir / "clear").string() + " --data " + (kDir / "dusk").string() + " --out " + out.string());
-  ASSERT_EQ(r.rc, 0) << r.text;
-  EXPECT_NE(r.text.find("by sky"), std::string::npos) << r.text;
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("by sky"), std::string::npos) << r.output;
 
   std::ifstream f(out / "eval_detector.json");
   const auto j = nlohmann::json::parse(f);
@@ -141,9 +131,9 @@ TEST_F(EvalDetectorCli, BadArgumentsExitTwoAndSayWhatIsExpected) {
       {"--frobnicate" + data, "unknown argument '--frobnicate'"},
   };
   for (const auto& [args, message] : cases) {
-    const ToolRun r = run("eval-detector " + args);
-    EXPECT_EQ(r.rc, 2) << args << "\n" << r.text;
-    EXPECT_NE(r.text.find(message), std::string::npos) << args << "\n" << r.text;
+    const rwtest::CommandRun r = run("eval-detector " + args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
   }
   EXPECT_FALSE(fs::exists(kDir / "bad")) << "nothing is written on a usage error";
 }
@@ -167,9 +157,9 @@ TEST_F(EvalDetectorCli, MalformedTruthRecordIsAnErrorNotACrash) {
   }
   out.close();
   ASSERT_TRUE(broken);
-  const ToolRun r = run("eval-detector --data " + set.string() + " --out " + (kDir / "bad").string());
-  EXPECT_EQ(r.rc, 2) << r.text;
-  EXPECT_NE(r.text.find("frames.jsonl: a record's fields have the wrong type or shape"), std::string::npos) << r.text;
+  const rwtest::CommandRun r = run("eval-detector --data " + set.string() + " --out " + (kDir / "bad").string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("frames.jsonl: a record's fields have the wrong type or shape"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "roadwork_sim/trajectory.h"
+#include "run_command.h"
 #include "sim_test_util.h"
 
 namespace roadwork::sim {
@@ -211,52 +212,45 @@ TEST(ScenarioSuite, LongLoopLastsTwoHours) {
   EXPECT_GE(Trajectory(w->route).duration(), 2 * 3600.0);
 }
 
-TEST(ToolValidate, ExitsTwoWithFileAndLine) {
-  const std::string y = straight_road("distractors:\n  - {class: barier, s: 50, d: -4.5}\n");
+std::filesystem::path sim_tool_dir() {
   const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_validate_test";
   std::filesystem::create_directories(dir);
-  const std::string bad = (dir / "bad.yaml").string(), log = (dir / "log.txt").string();
+  return dir;
+}
+
+// roadwork-sim run with `args`, its output kept in `log_name` of that folder.
+rwtest::CommandRun run_sim_tool(const std::string& args, const std::string& log_name) {
+  return rwtest::run_command(std::string(ROADWORK_BINARY_DIR) + "/bin/roadwork-sim " + args,
+                             (sim_tool_dir() / log_name).string());
+}
+
+TEST(ToolValidate, ExitsTwoWithFileAndLine) {
+  const std::string y = straight_road("distractors:\n  - {class: barier, s: 50, d: -4.5}\n");
+  const std::string bad = (sim_tool_dir() / "bad.yaml").string();
   std::ofstream(bad) << y;
-  const std::string tool = std::string(ROADWORK_BINARY_DIR) + "/bin/roadwork-sim";
-  const int rc = std::system((tool + " validate " + bad + " > " + log + " 2>&1").c_str());
-  ASSERT_TRUE(WIFEXITED(rc));
-  EXPECT_EQ(WEXITSTATUS(rc), 2);
-  std::stringstream out;
-  out << std::ifstream(log).rdbuf();
-  EXPECT_NE(out.str().find(bad + ":" + std::to_string(line_of(y, "barier")) + ":"), std::string::npos) << out.str();
-  const int ok = std::system((tool + " validate " + testing::source_path("scenarios/cone_temporary.yaml") + " > " + log + " 2>&1").c_str());
-  EXPECT_EQ(WEXITSTATUS(ok), 0);
+  const rwtest::CommandRun r = run_sim_tool("validate " + bad, "log.txt");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find(bad + ":" + std::to_string(line_of(y, "barier")) + ":"), std::string::npos) << r.output;
+  EXPECT_EQ(run_sim_tool("validate " + testing::source_path("scenarios/cone_temporary.yaml"), "log.txt").code, 0);
 }
 
 TEST(ToolRenderDataset, BadSkyWeightsExitTwoAndSayWhatIsExpected) {
-  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_validate_test";
-  std::filesystem::create_directories(dir);
-  const std::string log = (dir / "sky.txt").string(), out = (dir / "sky_out").string();
-  const std::string tool = std::string(ROADWORK_BINARY_DIR) + "/bin/roadwork-sim";
+  const std::string out = (sim_tool_dir() / "sky_out").string();
   for (const std::string w : {"1,2", "0,0,0", "1,-1,1", "a,b,c", "1,1,1,1"}) {
-    const int rc = std::system((tool + " render-dataset --out " + out + " --all --sky-weights " + w + " > " + log + " 2>&1").c_str());
-    ASSERT_TRUE(WIFEXITED(rc));
-    EXPECT_EQ(WEXITSTATUS(rc), 2) << w;
-    std::stringstream text;
-    text << std::ifstream(log).rdbuf();
-    EXPECT_NE(text.str().find("--sky-weights needs three weights >= 0 for clear,overcast,dusk"), std::string::npos) << text.str();
+    const rwtest::CommandRun r = run_sim_tool("render-dataset --out " + out + " --all --sky-weights " + w, "sky.txt");
+    EXPECT_EQ(r.code, 2) << w;
+    EXPECT_NE(r.output.find("--sky-weights needs three weights >= 0 for clear,overcast,dusk"), std::string::npos) << r.output;
   }
   EXPECT_FALSE(std::filesystem::exists(out)) << "nothing is rendered on a usage error";
 }
 
 TEST(ToolRenderDataset, SpeedsThatAreNoNumberExitTwo) {
   // "nan" passed every range check before the strict parse: nan <= 0 and nan > 250 are false.
-  const auto dir = std::filesystem::temp_directory_path() / "roadwork_sim_validate_test";
-  std::filesystem::create_directories(dir);
-  const std::string log = (dir / "speed.txt").string(), out = (dir / "speed_out").string();
-  const std::string tool = std::string(ROADWORK_BINARY_DIR) + "/bin/roadwork-sim";
+  const std::string out = (sim_tool_dir() / "speed_out").string();
   for (const std::string v : {"nan", "50,nan", "inf", "50x", "0"}) {
-    const int rc = std::system((tool + " render-dataset --out " + out + " --all --speeds " + v + " > " + log + " 2>&1").c_str());
-    ASSERT_TRUE(WIFEXITED(rc));
-    EXPECT_EQ(WEXITSTATUS(rc), 2) << v;
-    std::stringstream text;
-    text << std::ifstream(log).rdbuf();
-    EXPECT_NE(text.str().find("render-dataset: bad speed"), std::string::npos) << text.str();
+    const rwtest::CommandRun r = run_sim_tool("render-dataset --out " + out + " --all --speeds " + v, "speed.txt");
+    EXPECT_EQ(r.code, 2) << v;
+    EXPECT_NE(r.output.find("render-dataset: bad speed"), std::string::npos) << r.output;
   }
   EXPECT_FALSE(std::filesystem::exists(out));
 }
