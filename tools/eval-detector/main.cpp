@@ -22,6 +22,7 @@
 #include <roadwork/parse.h>
 #include <roadwork/testing.h>
 
+#include "atomic_file.h"
 #include "detector_metrics.h"
 
 namespace fs = std::filesystem;
@@ -302,13 +303,11 @@ class Chart {
     cv::putText(img_, text, cv::Point(W - R + 15, T + 20 + 28 * legend_++), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80), 1, cv::LINE_AA);
   }
 
-  // Written beside the target and renamed, so a reader never sees half a PNG.
+  // Replaced atomically, like the JSON, so a reader never sees half a PNG.
   bool write(const std::string& path) const {
-    const std::string tmp = path + ".tmp.png";
-    if (!cv::imwrite(tmp, img_)) return false;
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    return !ec;
+    std::vector<unsigned char> png;
+    if (!cv::imencode(".png", img_, png)) return false;
+    return outputs::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size())).is_ok();
   }
 
  private:
@@ -566,17 +565,8 @@ int main(int argc, char** argv) {
   }
   j["f1_confidence"] = {{"confidence", conf}, {"classes", curves}};
   const fs::path json_path = fs::path(out_dir) / "eval_detector.json";
-  {
-    std::ofstream f(json_path.string() + ".tmp");
-    f << j.dump(1) << "\n";
-    if (!f) {
-      std::cerr << "eval-detector: cannot write " << json_path << "\n";
-      return 1;
-    }
-  }
-  fs::rename(json_path.string() + ".tmp", json_path, ec);
-  if (ec) {
-    std::cerr << "eval-detector: cannot write " << json_path << ": " << ec.message() << "\n";
+  if (const Status w = outputs::write_file_atomically(json_path.string(), j.dump(1) + "\n"); !w.is_ok()) {
+    std::cerr << "eval-detector: cannot write " << json_path << ": " << w.message() << "\n";
     return 1;
   }
   std::array<bool, kNumClasses> has{};
