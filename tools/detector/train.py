@@ -7,7 +7,8 @@ number of optimizer steps (a busy machine makes the run slower, never shorter).
 1. renders the training set with `roadwork-sim render-dataset` (skipped with --data DIR...): the
    suite scenarios except the held-out ones, the drives without roadwork, random layouts
    (rwdet/layouts.py) for more barrier rows, curves and closures on either side, and more
-   layouts all rendered at dusk and with rows of parked cars (the look-alikes of those drives);
+   layouts all rendered at dusk and with rows of parked cars (the look-alikes of those drives),
+   and with --parked-layouts N, N more with one site and rows of parked cars each;
 2. trains the small YOLO-style network (rwdet/model.py) with task-aligned assignment, CIoU + DFL
    loss, "don't care" regions on unlabelled roadwork objects, AdamW, cosine schedule over
    --steps and an EMA of the weights; <work>/resume.pt every 500 steps (--resume continues);
@@ -96,12 +97,13 @@ def render(sim, out, args):
     subprocess.run(cmd, check=True)
 
 
-def render_layouts(sim, work, name, count, seed, prefix, args, parked_rows=False):
+def render_layouts(sim, work, name, count, seed, prefix, args, parked_rows=False, max_sites=3, clear_rows=False):
     """Writes `count` random layouts into <work>/<name> (kept for a later run) and renders them into
     <work>/train_<name>; returns that folder."""
     layout_dir, out = os.path.join(work, name), os.path.join(work, "train_" + name)
     if not os.path.exists(os.path.join(out, "dataset.yaml")):
-        files = write_layouts(layout_dir, count, seed, validator(sim), log, prefix, parked_rows)
+        files = write_layouts(layout_dir, count, seed, validator(sim), log, prefix, parked_rows, max_sites,
+                              clear_rows)
     else:
         files = sorted(os.path.join(layout_dir, f) for f in os.listdir(layout_dir) if f.endswith(".yaml"))
     render(sim, out, ["--scenarios"] + files + args.split())
@@ -318,6 +320,14 @@ def main():
     ap.add_argument("--dusk-render-args",
                     default="--speeds 40,70 --every 7 --seed 17 --size full --background-fraction 0.6 --sky-weights 0,0,1",
                     help="arguments for render-dataset of the dusk layouts")
+    ap.add_argument("--parked-layouts", type=int, default=0,
+                    help="more random layouts, one site each and rows of parked cars at the kerb, rendered with "
+                         "the stock sky mix (0: none; 16 measured with --strides 4,8,16 in models/README.md: "
+                         "they did not stop parked cars being confirmed as barriers)")
+    ap.add_argument("--parked-layout-seed", type=int, default=9)
+    ap.add_argument("--parked-render-args",
+                    default="--speeds 50,90 --every 7 --seed 19 --size full --background-fraction 0.6",
+                    help="arguments for render-dataset of the parked-car layouts")
     ap.add_argument("--calib-render-args", default="--speeds 50 --every 9 --seed 31 --size full --background-fraction 0.6",
                     help="render-dataset arguments of the score-calibration set (training scenarios, another seed)")
     ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --seed 31 --size full",
@@ -365,11 +375,14 @@ def main():
             ap.error("give --sim (to render) or --data")
         train_dirs = render_split(a.sim, os.path.join(a.work, "train"), os.path.join(a.work, "traps"),
                                   suite(a.scenario_dir, holdout, False), a.render_args, a.trap_render_args)
-        for count, seed, name, prefix, args, cars in (
-                (a.layouts, a.layout_seed, "layouts", "train_layout", a.layout_render_args, False),
-                (a.dusk_layouts, a.dusk_layout_seed, "dusk_layouts", "dusk_layout", a.dusk_render_args, True)):
+        # (count, layout seed, folder, name prefix, render arguments, parked rows, max sites, clear rows)
+        for count, seed, name, prefix, args, *draw in (
+                (a.layouts, a.layout_seed, "layouts", "train_layout", a.layout_render_args, False, 3, False),
+                (a.dusk_layouts, a.dusk_layout_seed, "dusk_layouts", "dusk_layout", a.dusk_render_args, True, 3, False),
+                (a.parked_layouts, a.parked_layout_seed, "parked_layouts", "parked_layout", a.parked_render_args,
+                 True, 1, True)):
             if count:
-                train_dirs.append(render_layouts(a.sim, a.work, name, count, seed, prefix, args, cars))
+                train_dirs.append(render_layouts(a.sim, a.work, name, count, seed, prefix, args, *draw))
     if a.val is not None:
         val_dirs = a.val
     elif a.sim:

@@ -362,6 +362,28 @@ class Layouts(unittest.TestCase):
                             self.assertTrue(x["to"] < site["from"] - 20 or x["from"] > site["from"] + site["length"] + 20, p)
             self.assertGreater(rows, 2)
 
+    def test_parked_rows_overlap_no_other_distractor_and_max_sites_holds(self):
+        # The simulator rejects overlapping objects, and a rejected layout is redrawn: rows that
+        # overlapped would make the rows' layouts the ones thrown away.
+        import yaml
+        with tempfile.TemporaryDirectory() as d:
+            rows = 0
+            for p in write_layouts(d, 12, 9, log=lambda *_: None, parked_rows=True, max_sites=1,
+                                   clear_rows=True):
+                sc = yaml.safe_load(open(p))
+                self.assertEqual(len(sc["sites"]), 1, p)
+                xs = sc.get("distractors", [])
+                for i, x in enumerate(xs):
+                    if x["class"] != "parked_car" or "from" not in x:
+                        continue
+                    rows += 1
+                    for j, y in enumerate(xs):
+                        if j == i or abs(y["d"] - x["d"]) >= 2.5:
+                            continue
+                        y0, y1 = y.get("s", y.get("from")), y.get("to", y.get("s"))
+                        self.assertTrue(y1 < x["from"] or y0 > x["to"], f"{p}: {x} overlaps {y}")
+            self.assertGreater(rows, 12)  # one site leaves room for more than one row per layout
+
 
 class Sampling(unittest.TestCase):
     def test_each_pass_covers_the_set_once_and_resumes_where_it_stopped(self):
