@@ -125,6 +125,7 @@ TEST_F(EvalDetectorCli, BadArgumentsExitTwoAndSayWhatIsExpected) {
       {"--iou 1.5" + data, "--iou must be in (0, 1]"},
       {"--limit 0" + data, "--limit expects a whole number of frames >= 1"},
       {"--limit 2.5" + data, "--limit expects a whole number of frames >= 1"},
+      {"--limit 1e3" + data, "--limit expects a whole number of frames >= 1"},
       {"--set threshold_barrier=high" + data, "threshold_barrier expects a confidence in [0, 1]"},
       {"--set threshold_cone" + data, "--set expects OPTION=VALUE"},
       {"--data " + (kDir / "missing").string(), "no images/ folder"},

@@ -370,7 +370,7 @@ int main(int argc, char** argv) {
   std::string type = "detector.yolo_opencv", model, out_dir = "out/eval-detector";
   testing::OptionStrings sets;
   double iou = 0.3;  // the paper's confusion matrices; --iou 0.5 for the COCO-style match
-  long limit = 0;
+  long long limit = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* what) -> std::string {
@@ -392,12 +392,12 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--limit") {
       const std::string v = value("a count");
-      double n = 0;
-      if (!parse_number(v, &n) || n < 1 || n != std::floor(n)) {
+      long long n = 0;
+      if (!parse_integer(v, &n) || n < 1) {
         std::cerr << "eval-detector: --limit expects a whole number of frames >= 1, got '" << v << "'\n";
         return 2;
       }
-      limit = static_cast<long>(n);
+      limit = n;
     }
     else if (a == "--set") {
       const std::string kv = value("OPTION=VALUE");
@@ -432,7 +432,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (limit > 0 && static_cast<long>(frames.size()) > limit) frames.resize(static_cast<std::size_t>(limit));
+  if (limit > 0 && static_cast<long long>(frames.size()) > limit) frames.resize(static_cast<std::size_t>(limit));
 
   // Class thresholds of the report: the paper's unless set; the node runs at 0.001.
   std::array<float, kNumClasses> thr{{0.75f, 0.70f, 0.70f, 0.70f}};
