@@ -97,13 +97,14 @@ def render(sim, out, args):
     subprocess.run(cmd, check=True)
 
 
-def render_layouts(sim, work, name, count, seed, prefix, args, parked_rows=False, max_sites=3, clear_rows=False):
+def render_layouts(sim, work, name, count, seed, prefix, args, parked_rows=False, max_sites=3, clear_rows=False,
+                   two_tone=False):
     """Writes `count` random layouts into <work>/<name> (kept for a later run) and renders them into
     <work>/train_<name>; returns that folder."""
     layout_dir, out = os.path.join(work, name), os.path.join(work, "train_" + name)
     if not os.path.exists(os.path.join(out, "dataset.yaml")):
         files = write_layouts(layout_dir, count, seed, validator(sim), log, prefix, parked_rows, max_sites,
-                              clear_rows)
+                              clear_rows, two_tone)
     else:
         files = sorted(os.path.join(layout_dir, f) for f in os.listdir(layout_dir) if f.endswith(".yaml"))
     render(sim, out, ["--scenarios"] + files + args.split())
@@ -328,6 +329,10 @@ def main():
     ap.add_argument("--parked-render-args",
                     default="--speeds 50,90 --every 7 --seed 19 --size full --background-fraction 0.6",
                     help="arguments for render-dataset of the parked-car layouts")
+    ap.add_argument("--parked-two-tone", action="store_true",
+                    help="the parked-car layouts' rows alternate red and white cars (rwdet/layouts.py): the edge "
+                         "between the two bodies 40-50 m ahead looks like a barrier's stripes (measured with "
+                         "--strides 4,8,16 in models/README.md: fewer parked cars confirmed, worse frames)")
     ap.add_argument("--calib-render-args", default="--speeds 50 --every 9 --seed 31 --size full --background-fraction 0.6",
                     help="render-dataset arguments of the score-calibration set (training scenarios, another seed)")
     ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --seed 31 --size full",
@@ -375,12 +380,14 @@ def main():
             ap.error("give --sim (to render) or --data")
         train_dirs = render_split(a.sim, os.path.join(a.work, "train"), os.path.join(a.work, "traps"),
                                   suite(a.scenario_dir, holdout, False), a.render_args, a.trap_render_args)
-        # (count, layout seed, folder, name prefix, render arguments, parked rows, max sites, clear rows)
+        # (count, layout seed, folder, name prefix, render arguments, parked rows, max sites, clear rows,
+        #  two-tone rows)
         for count, seed, name, prefix, args, *draw in (
-                (a.layouts, a.layout_seed, "layouts", "train_layout", a.layout_render_args, False, 3, False),
-                (a.dusk_layouts, a.dusk_layout_seed, "dusk_layouts", "dusk_layout", a.dusk_render_args, True, 3, False),
+                (a.layouts, a.layout_seed, "layouts", "train_layout", a.layout_render_args, False, 3, False, False),
+                (a.dusk_layouts, a.dusk_layout_seed, "dusk_layouts", "dusk_layout", a.dusk_render_args, True, 3, False,
+                 False),
                 (a.parked_layouts, a.parked_layout_seed, "parked_layouts", "parked_layout", a.parked_render_args,
-                 True, 1, True)):
+                 True, 1, True, a.parked_two_tone)):
             if count:
                 train_dirs.append(render_layouts(a.sim, a.work, name, count, seed, prefix, args, *draw))
     if a.val is not None:

@@ -384,6 +384,23 @@ class Layouts(unittest.TestCase):
                         self.assertTrue(y1 < x["from"] or y0 > x["to"], f"{p}: {x} overlaps {y}")
             self.assertGreater(rows, 12)  # one site leaves room for more than one row per layout
 
+    def test_two_tone_rows_alternate_red_and_white_cars_that_do_not_touch(self):
+        import yaml
+        light, dark = {"white", "silver"}, {"red", "darkred"}
+        with tempfile.TemporaryDirectory() as d:
+            pairs = 0
+            for p in write_layouts(d, 8, 9, log=lambda *_: None, parked_rows=True, max_sites=1, clear_rows=True,
+                                   two_tone=True):
+                cars = [x for x in yaml.safe_load(open(p)).get("distractors", []) if "color" in x]
+                for a, b in zip(cars, cars[1:]):
+                    if a["d"] != b["d"] or not 0 < b["s"] - a["s"] < 8:
+                        continue  # the next row
+                    pairs += 1
+                    self.assertEqual({a["color"] in light, b["color"] in light}, {True, False}, p)
+                    self.assertTrue({a["color"], b["color"]} <= light | dark, p)
+                    self.assertGreaterEqual(b["s"] - a["s"], 5.0, p)  # 4.5 m cars: never overlapping
+            self.assertGreater(pairs, 30)
+
 
 class Sampling(unittest.TestCase):
     def test_each_pass_covers_the_set_once_and_resumes_where_it_stopped(self):
