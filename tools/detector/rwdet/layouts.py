@@ -64,7 +64,7 @@ def layout(rng, index, prefix="train_layout", parked_rows=False, max_sites=3, cl
     without it (9 of 20 have rows). With two_tone, each row is written car by car, red and white
     cars in turn: a red body beside a white one 40-50 m ahead is what a barrier's stripes look
     like, and with the stock paint (one car in nine white, two red) few rows hold that pair.
-    The flags draw from rng only when set, so layouts without them stay as they were."""
+    Either flag changes the random draw only when set: layouts without them stay as they were."""
     u = lambda a, b: float(rng.uniform(a, b))  # noqa: E731
     style = str(rng.choice(["urban", "suburban", "rural", "motorway"], p=[0.4, 0.25, 0.15, 0.2]))
     motorway = style == "motorway"
