@@ -4,7 +4,6 @@
 // class thresholds and at 0.001, as a table, as JSON, and as F1-confidence curves (PNG).
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
