@@ -11,6 +11,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.export import load_checkpoint, save_checkpoint  # noqa: E402
+from train import THRESHOLDS  # noqa: E402
 
 
 def main():
@@ -19,11 +20,14 @@ def main():
     ap.add_argument("--data", nargs="+", required=True, help="rendered sets (render-dataset output) not used for training")
     ap.add_argument("--out", required=True)
     ap.add_argument("--per-class", action="store_true", help="one fit per class instead of one for all")
+    ap.add_argument("--precision", type=float, default=0.0,
+                    help="precision the class thresholds keep on these sets (0: off; rwdet/calibrate.py precision_floor)")
     a = ap.parse_args()
     import torch
     torch.set_num_threads(2)
     model, ck = load_checkpoint(a.checkpoint)
-    model, info = calibrate(model, a.data, names=ck["names"], per_class=a.per_class)
+    model, info = calibrate(model, a.data, names=ck["names"], per_class=a.per_class, thresholds=THRESHOLDS,
+                            precision=a.precision or None)
     save_checkpoint(a.out, model, ck["names"], {"calibration": info})
 
 

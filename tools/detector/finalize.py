@@ -16,7 +16,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.data import Dataset  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
-from train import log, quick_eval, recalibrate_bn  # noqa: E402
+from train import THRESHOLDS, log, quick_eval, recalibrate_bn  # noqa: E402
 
 
 def main():
@@ -28,6 +28,8 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--ultralytics-style", action="store_true")
     ap.add_argument("--per-class-calibration", action="store_true", help="one calibration fit per class")
+    ap.add_argument("--calibration-precision", type=float, default=0.0,
+                    help="precision the class thresholds keep on the calibration renders (0: off; train.py)")
     a = ap.parse_args()
     torch.set_num_threads(2)
     rng = np.random.default_rng(a.seed)
@@ -35,7 +37,8 @@ def main():
     calib = [d for d in (os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps")) if os.path.isdir(d)]
     # BN statistics from full frames of the training scenarios (the calibration renders)
     recalibrate_bn(model, Dataset(calib, log=log, every=3), rng)
-    model, info = calibrate(model, calib, log, names=ck["names"], per_class=a.per_class_calibration)
+    model, info = calibrate(model, calib, log, names=ck["names"], per_class=a.per_class_calibration,
+                            thresholds=THRESHOLDS, precision=a.calibration_precision or None)
     val_dir = os.path.join(a.work, "val")
     val = quick_eval(model, Dataset([val_dir], log=log), model.nc) if os.path.isdir(val_dir) else None
     if val:

@@ -340,6 +340,9 @@ def main():
     ap.add_argument("--no-calibration", action="store_true", help="skip the score calibration (rwdet/calibrate.py)")
     ap.add_argument("--per-class-calibration", action="store_true",
                     help="one calibration fit per class instead of one for all (rwdet/calibrate.py)")
+    ap.add_argument("--calibration-precision", type=float, default=0.0,
+                    help="raise a class's calibrated threshold until the boxes it keeps on the calibration "
+                         "renders have this precision (e.g. 0.97; 0: off; rwdet/calibrate.py precision_floor)")
     ap.add_argument("--val-render-args", default="--speeds 50 --every 7 --seed 23 --size full --background-fraction 0.6",
                     help="arguments for render-dataset (validation set: the held-out scenarios)")
     ap.add_argument("--out", default="models", help="where the exported model goes")
@@ -487,7 +490,8 @@ def main():
         calib_dirs = render_split(a.sim, os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps"),
                                   suite(a.scenario_dir, holdout, False), a.calib_render_args, a.calib_trap_render_args)
         _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES,
-                                   per_class=a.per_class_calibration)
+                                   per_class=a.per_class_calibration, thresholds=THRESHOLDS,
+                                   precision=a.calibration_precision or None)
     written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES)
     if val is not None:
         history.append({"final_val": quick_eval(ema.model, val, nc)})

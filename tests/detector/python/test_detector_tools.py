@@ -19,7 +19,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "tools", "detector"))
 
 from convert_ultralytics import convert  # noqa: E402
-from rwdet.calibrate import apply as apply_calibration, fit_per_class  # noqa: E402
+from rwdet.calibrate import apply as apply_calibration, fit_per_class, precision_floor  # noqa: E402
 from rwdet.data import Augmenter, Dataset, letterbox, letterbox_params  # noqa: E402
 from rwdet.decode import OpenCVDecoded, UltralyticsDecoded, decode_maps  # noqa: E402
 from rwdet.export import export_all  # noqa: E402
@@ -119,6 +119,46 @@ class Calibration(unittest.TestCase):
         self.assertEqual(info["classes"]["d"]["fit"], "pooled")
         self.assertEqual(ab[3], (info["pooled"]["a"], info["pooled"]["b"]))
         self.assertEqual(info["classes"]["a"]["boxes"], 990)
+        # with a precision target, the fitted b is the one the floor returns for that class's threshold
+        thr = (0.75, 0.70, 0.70, 0.70)
+        ab_f, info_f = fit_per_class(z, hits, cls, ["a", "b", "c", "d"], thresholds=thr, precision=0.97)
+        for c, name in enumerate("abcd"):
+            m = cls == c
+            b, rep = precision_floor(z[m], hits[m], ab[c][0], ab[c][1], thr[c], 0.97)
+            self.assertEqual(ab_f[c], (ab[c][0], b))
+            self.assertEqual(info_f["classes"][name]["precision_floor"], rep)
+        self.assertLess(ab_f[2][1], ab[2][1])  # class c: the boxes above 0.70 are right well under 97% of the time
+
+    def test_precision_floor_raises_a_lax_threshold_to_the_target_and_leaves_a_strict_one(self):
+        rng = np.random.default_rng(5)
+        z = rng.normal(0, 2, 4000)
+        hits = (rng.random(4000) < 1 / (1 + np.exp(-z))).astype(np.float64)
+        thr = 0.75
+        t = np.log(thr / (1 - thr))
+
+        def kept_precision(b):
+            k = z + b >= t
+            return hits[k].mean(), int(k.sum())
+        b0 = 0.5  # lax: the threshold keeps boxes whose precision is well below 0.97
+        p0, n0 = kept_precision(b0)
+        self.assertLess(p0, 0.95)
+        b, rep = precision_floor(z, hits, 1.0, b0, thr, 0.97)
+        p, n = kept_precision(b)
+        self.assertLess(b, b0)  # a lower b: a box needs a higher raw logit to pass
+        self.assertGreaterEqual(p, 0.97)
+        self.assertLess(n, n0)
+        self.assertEqual((rep["after"]["boxes"], rep["after"]["precision"]), (n, p))
+        # the most boxes that reach it: every longer run of the best boxes falls below the target
+        prec = np.cumsum(hits[np.argsort(-z)]) / np.arange(1, len(z) + 1)
+        self.assertLess(prec[n:n0].max(), 0.97)
+        # a threshold already strict enough is left as it is
+        b_strict, rep = precision_floor(z, hits, 1.0, b, thr, 0.90)
+        self.assertEqual(b_strict, b)
+        self.assertIs(rep["after"], rep["before"])
+        # a target no cut reaches leaves b and says so
+        b_none, rep = precision_floor(z, np.zeros_like(hits), 1.0, b0, thr, 0.97)
+        self.assertEqual(b_none, b0)
+        self.assertTrue(rep["unreachable"])
 
     def test_folded_fits_map_each_class_logit(self):
         m = tiny()

@@ -13,6 +13,9 @@ right or all wrong, takes the common fit). It makes the thresholds mean the same
 class and meets more frame-level targets, but it lowers the barrier threshold enough that
 single parked cars became confirmed roadworks in the accuracy study; it is off by default
 (models/README.md).
+
+With a precision target (precision_floor, off by default), each class's threshold is then
+tightened where the calibration boxes it keeps fall short of that precision.
 """
 import numpy as np
 import torch
@@ -76,9 +79,38 @@ def apply(model, ab):
     return model
 
 
-def fit_per_class(logits, hits, classes, names, per_class=True):
+def precision_floor(logits, hits, a, b, threshold, precision):
+    """The class's b, lowered if needed so that the boxes the threshold keeps, sigmoid(a*z + b) >=
+    threshold, have at least `precision` on these renders, keeping as many boxes as that allows.
+    The Platt fit makes a score a probability; the precision a threshold yields also depends on how
+    many boxes score above it, and this is the operating point the targets are set for. Never
+    raises b (never keeps more boxes than the fit does). -> (b, report)."""
+    z_thr = (np.log(threshold / (1 - threshold)) - b) / a  # raw logit the threshold stands for
+    order = np.argsort(-logits, kind="stable")
+    z, y = logits[order], hits[order]
+    prec = np.cumsum(y) / np.arange(1, len(y) + 1)
+    kept = int((z >= z_thr).sum())
+    report = {"target": precision, "before": {"boxes": kept, "precision": float(prec[kept - 1]) if kept else None}}
+    if kept < MIN_BOXES or prec[kept - 1] >= precision:
+        report["after"] = report["before"]
+        return b, report
+    # the most boxes (index i, in score order) that reach the precision, cut between two distinct logits
+    ok = np.nonzero((prec[:kept - 1] >= precision) & (z[:kept - 1] > z[1:kept]))[0]
+    if not len(ok):
+        report["after"] = report["before"]
+        report["unreachable"] = True
+        return b, report
+    i = int(ok[-1])
+    z_new = 0.5 * (z[i] + z[i + 1])
+    report["after"] = {"boxes": i + 1, "precision": float(prec[i])}
+    return float(np.log(threshold / (1 - threshold)) - a * z_new), report
+
+
+def fit_per_class(logits, hits, classes, names, per_class=True, thresholds=None, precision=None):
     """One (a, b) per class, and what was fitted: a class whose boxes are not fittable (or every
-    class, without per_class) takes the fit of all boxes together."""
+    class, without per_class) takes the fit of all boxes together. With precision, each class's
+    b is then lowered where needed so that its threshold (thresholds[c]) keeps boxes of at least that
+    precision on these renders (precision_floor)."""
     pooled = fit(logits, hits)
     info = {"boxes": int(len(hits)), "true_positives": int(hits.sum()), "pooled": {"a": pooled[0], "b": pooled[1]},
             "classes": {}}
@@ -87,19 +119,39 @@ def fit_per_class(logits, hits, classes, names, per_class=True):
         m = classes == c
         own = per_class and fittable(hits[m])
         a, b = fit(logits[m], hits[m]) if own else pooled
+        entry = {"a": a, "b": b, "boxes": int(m.sum()), "true_positives": int(hits[m].sum()),
+                 "fit": "own" if own else "pooled"}
+        if precision:
+            b, entry["precision_floor"] = precision_floor(logits[m], hits[m], a, b, thresholds[c], precision)
+            entry["b"] = b
         ab.append((a, b))
-        info["classes"][name] = {"a": a, "b": b, "boxes": int(m.sum()), "true_positives": int(hits[m].sum()),
-                                 "fit": "own" if own else "pooled"}
+        info["classes"][name] = entry
     return ab, info
 
 
-def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU, names=None, per_class=False):
+def log_floors(info, log):
+    for name, c in info["classes"].items():
+        f = c.get("precision_floor")
+        if not f or f["before"]["boxes"] < MIN_BOXES:
+            continue
+        before, after = f["before"], f["after"]
+        what = ("unreachable" if f.get("unreachable") else
+                "kept" if after is before else f"b -> {c['b']:.3f}, {after['boxes']} boxes at {after['precision']:.3f}")
+        log(f"  precision floor {f['target']:.2f} {name}: {before['boxes']} boxes at {before['precision']:.3f} "
+            f"above the threshold: {what}")
+
+
+def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU, names=None, per_class=False, thresholds=None,
+              precision=None):
+    """precision (with thresholds, one per class): see precision_floor."""
     logits, hits, classes = collect(model, roots, every=every, iou=iou)
     if not fittable(hits):
         log(f"calibration skipped: {len(hits)} boxes, {int(hits.sum())} true")
         return model, None
-    ab, info = fit_per_class(logits, hits, classes, names or [str(c) for c in range(model.nc)], per_class)
+    ab, info = fit_per_class(logits, hits, classes, names or [str(c) for c in range(model.nc)], per_class,
+                             thresholds, precision)
     p = info["pooled"]
+    log_floors(info, log)
     if not per_class:
         log(f"score calibration: logit -> {p['a']:.3f} * logit + {p['b']:.3f} from {info['boxes']} boxes "
             f"({info['true_positives']} true positives)")
