@@ -159,6 +159,10 @@ class Calibration(unittest.TestCase):
         b_none, rep = precision_floor(z, np.zeros_like(hits), 1.0, b0, thr, 0.97)
         self.assertEqual(b_none, b0)
         self.assertTrue(rep["unreachable"])
+        # nor does a fit that inverts the scores (a <= 0)
+        b_inv, rep = precision_floor(z, hits, -1.0, b0, thr, 0.97)
+        self.assertEqual(b_inv, b0)
+        self.assertTrue(rep["unreachable"])
 
     def test_folded_fits_map_each_class_logit(self):
         m = tiny()

@@ -85,6 +85,9 @@ def precision_floor(logits, hits, a, b, threshold, precision):
     The Platt fit makes a score a probability; the precision a threshold yields also depends on how
     many boxes score above it, and this is the operating point the targets are set for. Never
     raises b (never keeps more boxes than the fit does). -> (b, report)."""
+    if a <= 0:  # a fit that inverts the scores has no threshold to tighten
+        return b, {"target": precision, "before": {"boxes": 0, "precision": None},
+                   "after": {"boxes": 0, "precision": None}, "unreachable": True, "reason": f"inverted fit, a = {a:.3f}"}
     z_thr = (np.log(threshold / (1 - threshold)) - b) / a  # raw logit the threshold stands for
     order = np.argsort(-logits, kind="stable")
     z, y = logits[order], hits[order]
@@ -132,13 +135,13 @@ def fit_per_class(logits, hits, classes, names, per_class=True, thresholds=None,
 def log_floors(info, log):
     for name, c in info["classes"].items():
         f = c.get("precision_floor")
-        if not f or f["before"]["boxes"] < MIN_BOXES:
+        if not f or (f["before"]["boxes"] < MIN_BOXES and not f.get("unreachable")):
             continue
         before, after = f["before"], f["after"]
-        what = ("unreachable" if f.get("unreachable") else
+        what = (f"unreachable{' (' + f['reason'] + ')' if 'reason' in f else ''}" if f.get("unreachable") else
                 "kept" if after is before else f"b -> {c['b']:.3f}, {after['boxes']} boxes at {after['precision']:.3f}")
-        log(f"  precision floor {f['target']:.2f} {name}: {before['boxes']} boxes at {before['precision']:.3f} "
-            f"above the threshold: {what}")
+        at = "" if before["precision"] is None else f" at {before['precision']:.3f}"
+        log(f"  precision floor {f['target']:.2f} {name}: {before['boxes']} boxes{at} above the threshold: {what}")
 
 
 def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU, names=None, per_class=False, thresholds=None,
