@@ -87,13 +87,15 @@ def precision_floor(logits, hits, a, b, threshold, precision):
     raises b (never keeps more boxes than the fit does). -> (b, report)."""
     if a <= 0:  # a fit that inverts the scores has no threshold to tighten
         return b, {"target": precision, "before": {"boxes": 0, "precision": None},
-                   "after": {"boxes": 0, "precision": None}, "unreachable": True, "reason": f"inverted fit, a = {a:.3f}"}
+                   "after": {"boxes": 0, "precision": None}, "fitted_b": b, "unreachable": True,
+                   "reason": f"inverted fit, a = {a:.3f}"}
     z_thr = (np.log(threshold / (1 - threshold)) - b) / a  # raw logit the threshold stands for
     order = np.argsort(-logits, kind="stable")
     z, y = logits[order], hits[order]
     prec = np.cumsum(y) / np.arange(1, len(y) + 1)
     kept = int((z >= z_thr).sum())
-    report = {"target": precision, "before": {"boxes": kept, "precision": float(prec[kept - 1]) if kept else None}}
+    report = {"target": precision, "fitted_b": b,
+              "before": {"boxes": kept, "precision": float(prec[kept - 1]) if kept else None}}
     if kept < MIN_BOXES or prec[kept - 1] >= precision:
         report["after"] = report["before"]
         return b, report
@@ -139,7 +141,8 @@ def log_floors(info, log):
             continue
         before, after = f["before"], f["after"]
         what = (f"unreachable{' (' + f['reason'] + ')' if 'reason' in f else ''}" if f.get("unreachable") else
-                "kept" if after is before else f"b -> {c['b']:.3f}, {after['boxes']} boxes at {after['precision']:.3f}")
+                "kept" if after is before else
+                f"b {f['fitted_b']:.3f} -> {c['b']:.3f}, {after['boxes']} boxes at {after['precision']:.3f}")
         at = "" if before["precision"] is None else f" at {before['precision']:.3f}"
         log(f"  precision floor {f['target']:.2f} {name}: {before['boxes']} boxes{at} above the threshold: {what}")
 
