@@ -89,7 +89,8 @@ def precision_floor(logits, hits, a, b, threshold, precision):
         return b, {"target": precision, "before": {"boxes": 0, "precision": None},
                    "after": {"boxes": 0, "precision": None}, "fitted_b": b, "unreachable": True,
                    "reason": f"inverted fit, a = {a:.3f}"}
-    z_thr = (np.log(threshold / (1 - threshold)) - b) / a  # raw logit the threshold stands for
+    t = np.log(threshold / (1 - threshold))
+    z_thr = (t - b) / a  # raw logit the threshold stands for
     order = np.argsort(-logits, kind="stable")
     z, y = logits[order], hits[order]
     prec = np.cumsum(y) / np.arange(1, len(y) + 1)
@@ -98,6 +99,7 @@ def precision_floor(logits, hits, a, b, threshold, precision):
               "before": {"boxes": kept, "precision": float(prec[kept - 1]) if kept else None}}
     if kept < MIN_BOXES or prec[kept - 1] >= precision:
         report["after"] = report["before"]
+        report["too_few"] = kept < MIN_BOXES
         return b, report
     # the most boxes (index i, in score order) that reach the precision, cut between two distinct logits
     ok = np.nonzero((prec[:kept - 1] >= precision) & (z[:kept - 1] > z[1:kept]))[0]
@@ -108,7 +110,7 @@ def precision_floor(logits, hits, a, b, threshold, precision):
     i = int(ok[-1])
     z_new = 0.5 * (z[i] + z[i + 1])
     report["after"] = {"boxes": i + 1, "precision": float(prec[i])}
-    return float(np.log(threshold / (1 - threshold)) - a * z_new), report
+    return float(t - a * z_new), report
 
 
 def fit_per_class(logits, hits, classes, names, per_class=True, thresholds=None, precision=None):
@@ -137,12 +139,15 @@ def fit_per_class(logits, hits, classes, names, per_class=True, thresholds=None,
 def log_floors(info, log):
     for name, c in info["classes"].items():
         f = c.get("precision_floor")
-        if not f or (f["before"]["boxes"] < MIN_BOXES and not f.get("unreachable")):
+        if not f or f.get("too_few"):
             continue
         before, after = f["before"], f["after"]
-        what = (f"unreachable{' (' + f['reason'] + ')' if 'reason' in f else ''}" if f.get("unreachable") else
-                "kept" if after is before else
-                f"b {f['fitted_b']:.3f} -> {c['b']:.3f}, {after['boxes']} boxes at {after['precision']:.3f}")
+        if f.get("unreachable"):
+            what = "unreachable" + (f" ({f['reason']})" if "reason" in f else "")
+        elif after is before:
+            what = "kept"
+        else:
+            what = f"b {f['fitted_b']:.3f} -> {c['b']:.3f}, {after['boxes']} boxes at {after['precision']:.3f}"
         at = "" if before["precision"] is None else f" at {before['precision']:.3f}"
         log(f"  precision floor {f['target']:.2f} {name}: {before['boxes']} boxes{at} above the threshold: {what}")
 
