@@ -16,13 +16,13 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.data import Dataset  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
-from train import THRESHOLDS, log, quick_eval, recalibrate_bn  # noqa: E402
+from train import THRESHOLDS, calibration_dirs, log, quick_eval, recalibrate_bn  # noqa: E402
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("checkpoint")
-    ap.add_argument("--work", required=True, help="the training folder (train/, calib/, calib_traps/, val/)")
+    ap.add_argument("--work", required=True, help="the training folder (train/, val/ and the calibration sets calib*/)")
     ap.add_argument("--out", default="models")
     ap.add_argument("--stem", default="roadwork_yolo")
     ap.add_argument("--seed", type=int, default=0)
@@ -34,7 +34,7 @@ def main():
     torch.set_num_threads(2)
     rng = np.random.default_rng(a.seed)
     model, ck = load_checkpoint(a.checkpoint)
-    calib = [d for d in (os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps")) if os.path.isdir(d)]
+    calib = calibration_dirs(a.work)
     # BN statistics from full frames of the training scenarios (the calibration renders)
     recalibrate_bn(model, Dataset(calib, log=log, every=3), rng)
     model, info = calibrate(model, calib, log, names=ck["names"], per_class=a.per_class_calibration,

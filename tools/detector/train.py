@@ -29,6 +29,7 @@ import argparse  # noqa: E402
 import copy  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
+import re  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -122,6 +123,54 @@ def render_split(sim, sites_dir, traps_dir, scenarios, site_args, trap_args):
         render(sim, traps_dir, ["--scenarios"] + traps + trap_args.split())
         dirs.append(traps_dir)
     return dirs
+
+
+def add_calibration_args(ap):
+    """The score-calibration options, shared with finalize.py and recalibrate.py."""
+    ap.add_argument("--calib-seeds", default="31",
+                    help="variation seeds of the calibration renders, comma separated: one render of the training "
+                         "scenarios per seed, each with its own scenery, light and jitter draws (the first into "
+                         "<work>/calib and calib_traps, the others into calib_<seed> and calib_traps_<seed>)")
+    ap.add_argument("--calib-render-args", default="--speeds 50 --every 9 --size full --background-fraction 0.6",
+                    help="render-dataset arguments of the score-calibration set (training scenarios), "
+                         "besides --scenarios and --seed")
+    ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --size full",
+                    help="render-dataset arguments of the calibration frames of drives without roadwork")
+    ap.add_argument("--per-class-calibration", action="store_true",
+                    help="one calibration fit per class instead of one for all (rwdet/calibrate.py)")
+    ap.add_argument("--calibration-precision", type=float, default=0.0,
+                    help="raise a class's calibrated threshold until the boxes it keeps on the calibration "
+                         "renders have this precision (e.g. 0.97; 0: off; rwdet/calibrate.py precision_floor)")
+
+
+def calibration_seeds(a):
+    seeds = [s.strip() for s in a.calib_seeds.split(",") if s.strip()]
+    if not seeds or not all(s.isdigit() for s in seeds):
+        raise SystemExit(f"--calib-seeds: expected comma-separated integers, got '{a.calib_seeds}'")
+    for name in ("calib_render_args", "calib_trap_render_args"):
+        if "--seed" in getattr(a, name).split():
+            raise SystemExit(f"--{name.replace('_', '-')}: give the seeds with --calib-seeds, not --seed")
+    return seeds
+
+
+def render_calibration(sim, work, scenarios, a):
+    """Renders the calibration sets, one per seed of --calib-seeds; returns their folders."""
+    dirs = []
+    for i, seed in enumerate(calibration_seeds(a)):
+        suffix = "" if i == 0 else f"_{seed}"
+        dirs += render_split(sim, os.path.join(work, "calib" + suffix), os.path.join(work, "calib_traps" + suffix),
+                             scenarios, f"{a.calib_render_args} --seed {seed}", f"{a.calib_trap_render_args} --seed {seed}")
+    return dirs
+
+
+def calibration_dirs(work):
+    """The calibration sets render_calibration wrote into work: the first seed's, then the others by seed."""
+    found = []
+    for n in os.listdir(work):
+        m = re.fullmatch(r"calib(_traps)?(?:_(\d+))?", n)
+        if m and os.path.isdir(os.path.join(work, n)):
+            found.append(((-1 if m.group(2) is None else int(m.group(2))), m.group(1) is not None, n))
+    return [os.path.join(work, n) for *_, n in sorted(found)]
 
 
 class EMA:
@@ -333,16 +382,8 @@ def main():
                     help="the parked-car layouts' rows alternate red and white cars (rwdet/layouts.py): the edge "
                          "between the two bodies 40-50 m ahead looks like a barrier's stripes (measured with "
                          "--strides 4,8,16 in models/README.md: fewer parked cars confirmed, worse frames)")
-    ap.add_argument("--calib-render-args", default="--speeds 50 --every 9 --seed 31 --size full --background-fraction 0.6",
-                    help="render-dataset arguments of the score-calibration set (training scenarios, another seed)")
-    ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --seed 31 --size full",
-                    help="render-dataset arguments of the calibration frames of drives without roadwork")
+    add_calibration_args(ap)
     ap.add_argument("--no-calibration", action="store_true", help="skip the score calibration (rwdet/calibrate.py)")
-    ap.add_argument("--per-class-calibration", action="store_true",
-                    help="one calibration fit per class instead of one for all (rwdet/calibrate.py)")
-    ap.add_argument("--calibration-precision", type=float, default=0.0,
-                    help="raise a class's calibrated threshold until the boxes it keeps on the calibration "
-                         "renders have this precision (e.g. 0.97; 0: off; rwdet/calibrate.py precision_floor)")
     ap.add_argument("--val-render-args", default="--speeds 50 --every 7 --seed 23 --size full --background-fraction 0.6",
                     help="arguments for render-dataset (validation set: the held-out scenarios)")
     ap.add_argument("--out", default="models", help="where the exported model goes")
@@ -365,6 +406,7 @@ def main():
     ap.add_argument("--resume", action="store_true", help="continue from <work>/resume.pt (same data and arguments)")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N training images (smoke runs)")
     a = ap.parse_args()
+    calibration_seeds(a)  # bad calibration options fail now, not after the training
 
     t0, c0 = time.time(), time.process_time()
     tp, cp = t0, c0
@@ -487,8 +529,7 @@ def main():
     recalibrate_bn(ema.model, train, rng)
     calibration = None
     if a.sim and not a.no_calibration:
-        calib_dirs = render_split(a.sim, os.path.join(a.work, "calib"), os.path.join(a.work, "calib_traps"),
-                                  suite(a.scenario_dir, holdout, False), a.calib_render_args, a.calib_trap_render_args)
+        calib_dirs = render_calibration(a.sim, a.work, suite(a.scenario_dir, holdout, False), a)
         _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES,
                                    per_class=a.per_class_calibration, thresholds=THRESHOLDS,
                                    precision=a.calibration_precision or None)
@@ -505,7 +546,7 @@ def main():
                "history": history, "calibration": calibration, "files": written, "args": vars(a)}
     with open(os.path.join(a.work, "training_summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
-    save_checkpoint(os.path.join(a.work, "final.pt"), ema.model, CLASS_NAMES)
+    save_checkpoint(os.path.join(a.work, "final.pt"), ema.model, CLASS_NAMES, {"calibration": calibration})
     log(f"done in {summary['minutes']:.1f} min ({summary['cpu_minutes']:.1f} CPU min): " + ", ".join(written.values()))
 
 

@@ -19,16 +19,16 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "tools", "detector"))
 
 from convert_ultralytics import convert  # noqa: E402
-from rwdet.calibrate import apply as apply_calibration, fit_per_class, precision_floor  # noqa: E402
+from rwdet.calibrate import apply as apply_calibration, fit_per_class, folded, precision_floor, undo  # noqa: E402
 from rwdet.data import Augmenter, Dataset, letterbox, letterbox_params  # noqa: E402
 from rwdet.decode import OpenCVDecoded, UltralyticsDecoded, decode_maps  # noqa: E402
-from rwdet.export import export_all  # noqa: E402
+from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
 from rwdet.loss import DetectionLoss, TaskAlignedAssigner, box_iou_pairwise  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.model import RoadworkYolo, count_parameters  # noqa: E402
 from rwdet.predict import FALSE, HIT, IGNORED, match  # noqa: E402
 from rwdet.synth import make_dataset  # noqa: E402
-from train import Sampler, crop, make_batch  # noqa: E402
+from train import Sampler, calibration_dirs, crop, make_batch  # noqa: E402
 
 torch.set_num_threads(1)
 
@@ -175,6 +175,49 @@ class Calibration(unittest.TestCase):
         for b, a in zip(before, after):
             for c, (k, d) in enumerate(ab):
                 self.assertLess((a[:, c] - (k * b[:, c] + d)).abs().max().item(), 1e-4)
+
+    def test_a_folded_fit_comes_out_again_from_its_report(self):
+        m = tiny()
+        x = torch.rand(1, 3, 352, 640)
+        names = ["barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"]
+        info = {"classes": {n: {"a": a, "b": b} for n, (a, b) in zip(names, [(2.0, -1.0), (0.5, 0.25), (1.0, 0.0),
+                                                                              (3.0, 2.0)])}}
+        with torch.no_grad():
+            before = [t.clone() for t in m(x)]
+            apply_calibration(m, folded(info, names))
+            with tempfile.TemporaryDirectory() as d:
+                save_checkpoint(os.path.join(d, "final.pt"), m, names, {"calibration": info})
+                m2, ck = load_checkpoint(os.path.join(d, "final.pt"))
+            undo(m2, folded(ck["calibration"], ck["names"]))
+            after = m2(x)
+        for b, a in zip(before, after):
+            self.assertLess((a - b).abs().max().item(), 1e-4)  # box channels untouched, class logits restored
+
+    def test_recalibrate_refuses_weights_without_a_report_and_bad_seeds(self):
+        tool = os.path.join(ROOT, "tools", "detector", "recalibrate.py")
+        with tempfile.TemporaryDirectory() as d:
+            ck = os.path.join(d, "final.pt")
+            save_checkpoint(ck, tiny(), ["barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"])
+            base = [sys.executable, tool, ck, "--sim", "/nonexistent/roadwork-sim", "--work", d, "--out", d]
+            r = subprocess.run(base, capture_output=True, text=True, timeout=120)
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("no calibration report", r.stderr)
+            r = subprocess.run(base + ["--calib-seeds", "31,x"], capture_output=True, text=True, timeout=120)
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("--calib-seeds", r.stderr)
+            r = subprocess.run(base + ["--calib-render-args", "--speeds 50 --seed 4"], capture_output=True, text=True,
+                               timeout=120)
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("give the seeds with --calib-seeds", r.stderr)
+
+    def test_calibration_sets_are_found_first_seed_first_then_by_seed(self):
+        with tempfile.TemporaryDirectory() as d:
+            for n in ("calib_traps_41", "calib_41", "calib_traps", "calib", "calib_37", "calib_traps_37", "train",
+                      "calibx"):
+                os.makedirs(os.path.join(d, n))
+            open(os.path.join(d, "calib_5"), "w").close()  # a file, not a set
+            self.assertEqual([os.path.basename(p) for p in calibration_dirs(d)],
+                             ["calib", "calib_traps", "calib_37", "calib_traps_37", "calib_41", "calib_traps_41"])
 
 
 class Letterbox(unittest.TestCase):

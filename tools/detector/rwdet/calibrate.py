@@ -79,6 +79,22 @@ def apply(model, ab):
     return model
 
 
+@torch.no_grad()
+def undo(model, ab):
+    """The inverse of apply: the class logits as they were before the fit ab was folded in."""
+    for head in model.heads:
+        conv = head.cls[-1]
+        for c, (a, b) in enumerate(ab):
+            conv.bias[c] = (conv.bias[c] - b) / a
+            conv.weight[c].div_(a)
+    return model
+
+
+def folded(info, names):
+    """The (a, b) per class that calibrate folded into a model, from its report."""
+    return [(info["classes"][n]["a"], info["classes"][n]["b"]) for n in names]
+
+
 def precision_floor(logits, hits, a, b, threshold, precision):
     """The class's b, lowered if needed so that the boxes the threshold keeps, sigmoid(a*z + b) >=
     threshold, have at least `precision` on these renders, keeping as many boxes as that allows.
