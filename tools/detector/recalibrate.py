@@ -49,6 +49,9 @@ def main():
     add_calibration_args(ap)
     a = ap.parse_args()
     calibration_seeds(a)
+    if os.path.realpath(os.path.dirname(os.path.abspath(a.checkpoint))) == os.path.realpath(a.work):
+        raise SystemExit(f"--work {a.work}: give another folder than the run's own, whose calibration renders and "
+                         "final.pt this would overwrite")
     torch.set_num_threads(2)
     model, ck = load_checkpoint(a.checkpoint)
     if not a.uncalibrated:

@@ -126,7 +126,7 @@ def render_split(sim, sites_dir, traps_dir, scenarios, site_args, trap_args):
 
 
 def add_calibration_args(ap):
-    """The score-calibration options, shared with finalize.py and recalibrate.py."""
+    """The score-calibration options, shared with recalibrate.py."""
     ap.add_argument("--calib-seeds", default="31",
                     help="variation seeds of the calibration renders, comma separated: one render of the training "
                          "scenarios per seed, each with its own scenery, light and jitter draws (the first into "
@@ -147,6 +147,8 @@ def calibration_seeds(a):
     seeds = [s.strip() for s in a.calib_seeds.split(",") if s.strip()]
     if not seeds or not all(s.isdigit() for s in seeds):
         raise SystemExit(f"--calib-seeds: expected comma-separated integers, got '{a.calib_seeds}'")
+    if len(set(map(int, seeds))) != len(seeds):
+        raise SystemExit(f"--calib-seeds: a seed given twice renders the same drives twice: '{a.calib_seeds}'")
     for name in ("calib_render_args", "calib_trap_render_args"):
         if "--seed" in getattr(a, name).split():
             raise SystemExit(f"--{name.replace('_', '-')}: give the seeds with --calib-seeds, not --seed")

@@ -193,12 +193,13 @@ class Calibration(unittest.TestCase):
         for b, a in zip(before, after):
             self.assertLess((a - b).abs().max().item(), 1e-4)  # box channels untouched, class logits restored
 
-    def test_recalibrate_refuses_weights_without_a_report_and_bad_seeds(self):
+    def test_recalibrate_refuses_a_missing_report_bad_seeds_and_the_runs_own_folder(self):
         tool = os.path.join(ROOT, "tools", "detector", "recalibrate.py")
         with tempfile.TemporaryDirectory() as d:
             ck = os.path.join(d, "final.pt")
             save_checkpoint(ck, tiny(), ["barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"])
-            base = [sys.executable, tool, ck, "--sim", "/nonexistent/roadwork-sim", "--work", d, "--out", d]
+            base = [sys.executable, tool, ck, "--sim", "/nonexistent/roadwork-sim", "--work", os.path.join(d, "recal"),
+                    "--out", os.path.join(d, "recal")]
             r = subprocess.run(base, capture_output=True, text=True, timeout=120)
             self.assertNotEqual(r.returncode, 0)
             self.assertIn("no calibration report", r.stderr)
@@ -209,6 +210,13 @@ class Calibration(unittest.TestCase):
                                timeout=120)
             self.assertNotEqual(r.returncode, 0)
             self.assertIn("give the seeds with --calib-seeds", r.stderr)
+            r = subprocess.run(base + ["--calib-seeds", "31,37,31"], capture_output=True, text=True, timeout=120)
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("given twice", r.stderr)
+            r = subprocess.run(base[:base.index("--work") + 1] + [d] + base[base.index("--work") + 2:],
+                               capture_output=True, text=True, timeout=120)  # the run's own folder
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("give another folder", r.stderr)
 
     def test_calibration_sets_are_found_first_seed_first_then_by_seed(self):
         with tempfile.TemporaryDirectory() as d:
