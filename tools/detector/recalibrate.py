@@ -17,7 +17,8 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate, folded, undo  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
-from train import HOLDOUT, ROOT, THRESHOLDS, add_calibration_args, calibration_seeds, log, render_calibration, suite  # noqa: E402,E501
+from train import (HOLDOUT, ROOT, THRESHOLDS, add_calibration_args, calibration_seeds, log,  # noqa: E402
+                   render_calibration, suite)
 
 
 def folded_calibration(checkpoint, ck):
@@ -49,6 +50,8 @@ def main():
     add_calibration_args(ap)
     a = ap.parse_args()
     calibration_seeds(a)
+    if not os.path.isfile(a.checkpoint):
+        raise SystemExit(f"{a.checkpoint}: no such checkpoint")
     if os.path.realpath(os.path.dirname(os.path.abspath(a.checkpoint))) == os.path.realpath(a.work):
         raise SystemExit(f"--work {a.work}: give another folder than the run's own, whose calibration renders and "
                          "final.pt this would overwrite")

@@ -217,6 +217,10 @@ class Calibration(unittest.TestCase):
                                capture_output=True, text=True, timeout=120)  # the run's own folder
             self.assertNotEqual(r.returncode, 0)
             self.assertIn("give another folder", r.stderr)
+            r = subprocess.run([sys.executable, tool, os.path.join(d, "missing.pt")] + base[3:], capture_output=True,
+                               text=True, timeout=120)
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("no such checkpoint", r.stderr)
 
     def test_calibration_sets_are_found_first_seed_first_then_by_seed(self):
         with tempfile.TemporaryDirectory() as d:
