@@ -79,15 +79,10 @@ def apply(model, ab):
     return model
 
 
-@torch.no_grad()
 def undo(model, ab):
-    """The inverse of apply: the class logits as they were before the fit ab was folded in."""
-    for head in model.heads:
-        conv = head.cls[-1]
-        for c, (a, b) in enumerate(ab):
-            conv.bias[c] = (conv.bias[c] - b) / a
-            conv.weight[c].div_(a)
-    return model
+    """The inverse of apply: the class logits as they were before the fit ab was folded in
+    (z = (z' - b) / a, itself an affine map to fold)."""
+    return apply(model, [(1 / a, -b / a) for a, b in ab])
 
 
 def folded(info, names):
