@@ -19,25 +19,31 @@ number of optimizer steps (a busy machine makes the run slower, never shorter).
    exports the EMA weights as <stem>.onnx (decoded), <stem>_raw.onnx (raw maps) and
    <stem>.torchscript.pt into --out, with training_summary.json in --work.
 """
+import argparse
 import os
+import sys
 
-# OpenMP threads that spin while they wait take the core from the thread doing the work when
-# other jobs share the machine: 2.5 s per step instead of 0.8 s on the 2 shared cores here.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rwdet import omp_wait  # noqa: E402
 
-import argparse  # noqa: E402
+# Spinning or sleeping OpenMP threads (rwdet/omp_wait.py), decided before torch loads; the tools
+# that import this file for its helpers keep their own.
+OMP_WAIT = None
+if __name__ == "__main__":
+    _threads = argparse.ArgumentParser(add_help=False)
+    _threads.add_argument("--threads", type=int, default=2)
+    OMP_WAIT = omp_wait.apply(max(1, _threads.parse_known_args()[0].threads))
+
 import copy  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
 import re  # noqa: E402
 import subprocess  # noqa: E402
-import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.data import DISTRACTOR, HARD, IGNORE, Augmenter, Dataset  # noqa: E402
 from rwdet.export import export_all, save_checkpoint  # noqa: E402
@@ -51,7 +57,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), 
 # Scenarios of the suite the model never sees in training (the evaluation's unseen drives).
 HOLDOUT = ("left_lane_closure", "curve_barrier_closure", "intersection_blockage", "trap_red_white_posts")
 # The training budget in optimizer steps, sized so that the whole command (rendering, training,
-# calibration, export) takes at most an hour on 2 free cores (51 min measured, models/README.md).
+# calibration, export) takes at most an hour on 2 free cores (42.7 min measured, models/README.md).
 STEPS = 8000
 # Head levels (rwdet/model.py): 8,16,32, or 4,8,16, which gives the elements of distant barrier
 # rows anchor cells of their own for about half as much again per step (models/README.md,
@@ -409,6 +415,8 @@ def main():
     ap.add_argument("--limit", type=int, default=0, help="use only the first N training images (smoke runs)")
     a = ap.parse_args()
     calibration_seeds(a)  # bad calibration options fail now, not after the training
+    if OMP_WAIT:
+        log(OMP_WAIT)
 
     t0, c0 = time.time(), time.process_time()
     tp, cp = t0, c0
@@ -544,7 +552,7 @@ def main():
                "hard_negatives": {"step": mine_step, "boxes": sum(len(h) for h in train.hard), "images": len(hard_frames)},
                "parameters": count_parameters(model), "train_dirs": train_dirs, "val_dirs": val_dirs,
                "train_images": len(train), "passes": sampler.passes, "minutes": (time.time() - t0) / 60,
-               "cpu_minutes": (time.process_time() - c0) / 60, "timings": timings,
+               "cpu_minutes": (time.process_time() - c0) / 60, "timings": timings, "omp_wait": OMP_WAIT,
                "history": history, "calibration": calibration, "files": written, "args": vars(a)}
     with open(os.path.join(a.work, "training_summary.json"), "w") as f:
         json.dump(summary, f, indent=1)

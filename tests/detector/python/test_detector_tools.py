@@ -2,7 +2,8 @@
 Ultralytics converter cuts the right tensors, the loss and one training step behave, ignore
 regions reach the loss as "don't care", training windows find the look-alike distractors, the
 random training layouts keep the ego lane open, hard negatives are scored and mined the way the
-evaluation scores them and reach the training windows but not the loss."""
+evaluation scores them and reach the training windows but not the loss, and the OpenMP threads
+spin only on free cores."""
 import json
 import os
 import subprocess
@@ -19,6 +20,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "tools", "detector"))
 
 from convert_ultralytics import convert  # noqa: E402
+from rwdet import omp_wait  # noqa: E402
 from rwdet.calibrate import apply as apply_calibration, fit_per_class, folded, precision_floor, undo  # noqa: E402
 from rwdet.data import Augmenter, Dataset, letterbox, letterbox_params  # noqa: E402
 from rwdet.decode import OpenCVDecoded, UltralyticsDecoded, decode_maps  # noqa: E402
@@ -512,6 +514,29 @@ class Sampling(unittest.TestCase):
         b.load(st)
         b.rng.bit_generator.state = rs
         self.assertEqual(b.take(13), rest)
+
+
+class OmpWait(unittest.TestCase):
+    def test_threads_sleep_only_when_other_work_leaves_too_few_cpus_and_the_environment_wins(self):
+        n = os.cpu_count() or 1
+        self.assertEqual(omp_wait.choose(1, env={}, busy=0.0)[0], "")
+        self.assertEqual(omp_wait.choose(n + 1, env={}, busy=0.0)[0], "PASSIVE")
+        self.assertEqual(omp_wait.choose(1, env={}, busy=n - 0.5)[0], "PASSIVE")
+        self.assertEqual(omp_wait.choose(1, env={}, busy=None), ("", "CPU load unknown"))
+        self.assertEqual(omp_wait.choose(1, env={"OMP_WAIT_POLICY": "ACTIVE"}, busy=n)[0], "ACTIVE")
+        self.assertEqual(omp_wait.choose(n + 1, env={"OMP_WAIT_POLICY": "active"}, busy=n)[0], "active")
+
+    def test_cpu_load_is_read_from_proc_stat_or_unknown(self):
+        self.assertIsNone(omp_wait.busy_cpus(0.01, stat="/nonexistent/stat"))
+        with tempfile.NamedTemporaryFile("w", suffix="stat") as f:
+            f.write("cpu not numbers\n")
+            f.flush()
+            self.assertIsNone(omp_wait.busy_cpus(0.01, stat=f.name))
+        if os.path.exists("/proc/stat"):
+            busy = omp_wait.busy_cpus(0.2)
+            self.assertIsNotNone(busy)
+            self.assertGreaterEqual(busy, 0.0)
+            self.assertLessEqual(busy, os.cpu_count() or 1)
 
 
 if __name__ == "__main__":
