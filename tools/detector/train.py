@@ -28,10 +28,11 @@ from rwdet import omp_wait  # noqa: E402
 
 # Spinning or sleeping OpenMP threads (rwdet/omp_wait.py), decided before torch loads; the tools
 # that import this file for its helpers keep their own.
+THREADS = 2
 OMP_WAIT = None
 if __name__ == "__main__":
     _threads = argparse.ArgumentParser(add_help=False)
-    _threads.add_argument("--threads", type=int, default=2)
+    _threads.add_argument("--threads", type=int, default=THREADS)
     OMP_WAIT = omp_wait.apply(max(1, _threads.parse_known_args()[0].threads))
 
 import copy  # noqa: E402
@@ -403,7 +404,7 @@ def main():
     ap.add_argument("--lr", type=float, default=2e-3)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--imgsz", default="352,640", help="network input H,W")
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=THREADS)
     ap.add_argument("--mine-at", type=float, default=0.0,
                     help="after this fraction of the steps (e.g. 0.7), mine the model's false positives on the "
                          "training set and centre --hard-share of the windows on them (default 0: never; "

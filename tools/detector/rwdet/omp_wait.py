@@ -51,7 +51,7 @@ def choose(threads, env=None, busy=None):
 def apply(threads):
     """Sets OMP_WAIT_POLICY for this process where choose() asks for it; returns the log line."""
     policy, reason = choose(threads, busy=None if "OMP_WAIT_POLICY" in os.environ else busy_cpus())
-    if policy and "OMP_WAIT_POLICY" not in os.environ:
+    if policy:  # the environment's own value comes back unchanged
         os.environ["OMP_WAIT_POLICY"] = policy
     return f"OpenMP threads {'sleep' if policy.upper() == 'PASSIVE' else 'spin'} while they wait " \
            f"(OMP_WAIT_POLICY {policy or 'unset'}: {reason})"
