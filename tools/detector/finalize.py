@@ -16,7 +16,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.data import Dataset  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
-from train import THRESHOLDS, calibration_dirs, log, quick_eval, recalibrate_bn  # noqa: E402
+from train import CALIBRATION_PRECISION, THRESHOLDS, calibration_dirs, log, quick_eval, recalibrate_bn  # noqa: E402
 
 
 def main():
@@ -27,8 +27,9 @@ def main():
     ap.add_argument("--stem", default="roadwork_yolo")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--ultralytics-style", action="store_true")
-    ap.add_argument("--per-class-calibration", action="store_true", help="one calibration fit per class")
-    ap.add_argument("--calibration-precision", type=float, default=0.0,
+    ap.add_argument("--per-class-calibration", action=argparse.BooleanOptionalAction, default=True,
+                    help="one calibration fit per class (default, as train.py), or one for all")
+    ap.add_argument("--calibration-precision", type=float, default=CALIBRATION_PRECISION,
                     help="precision the class thresholds keep on the calibration renders (0: off; train.py)")
     a = ap.parse_args()
     torch.set_num_threads(2)

@@ -14,10 +14,11 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from train import HOLDOUT, ROOT, render_split, suite  # noqa: E402
+from rwdet.render import RenderError, RenderQueue  # noqa: E402
+from train import HELDOUT_SEED, HOLDOUT, ROOT, THREADS, log, render_split, suite  # noqa: E402
 
-SITES = "--speeds 50,80 --every 6 --seed 99 --size full --background-fraction 0.6"
-TRAPS = "--speeds 50,80 --every 8 --seed 99 --size full"
+SITES = f"--speeds 50,80 --every 6 --seed {HELDOUT_SEED} --size full --background-fraction 0.6"
+TRAPS = f"--speeds 50,80 --every 8 --seed {HELDOUT_SEED} --size full"
 
 
 def main():
@@ -25,10 +26,16 @@ def main():
     ap.add_argument("--sim", required=True, help="roadwork-sim executable")
     ap.add_argument("--out", required=True)
     ap.add_argument("--scenario-dir", default=os.path.join(ROOT, "scenarios"))
+    ap.add_argument("--render-jobs", type=int, default=THREADS, help="renders run side by side")
     a = ap.parse_args()
+    q = RenderQueue(a.sim, a.render_jobs, log)
     for held_out, tag in ((True, "unseen"), (False, "seen")):
-        render_split(a.sim, os.path.join(a.out, "sites_" + tag), os.path.join(a.out, "traps_" + tag),
+        render_split(q, os.path.join(a.out, "sites_" + tag), os.path.join(a.out, "traps_" + tag),
                      suite(a.scenario_dir, set(HOLDOUT), held_out), SITES, TRAPS)
+    try:
+        q.run()
+    except RenderError as e:
+        raise SystemExit(str(e))
 
 
 if __name__ == "__main__":

@@ -17,7 +17,8 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate, folded, undo  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
-from train import (HOLDOUT, ROOT, THRESHOLDS, add_calibration_args, calibration_seeds, log,  # noqa: E402
+from rwdet.render import RenderError, RenderQueue  # noqa: E402
+from train import (HOLDOUT, ROOT, THREADS, THRESHOLDS, add_calibration_args, calibration_seeds, log,  # noqa: E402
                    render_calibration, suite)
 
 
@@ -47,6 +48,7 @@ def main():
     ap.add_argument("--holdout", default=",".join(HOLDOUT), help="scenarios (names) left out, as in train.py")
     ap.add_argument("--uncalibrated", action="store_true", help="the weights carry no fit (train.py --no-calibration)")
     ap.add_argument("--ultralytics-style", action="store_true", help="also write the Ultralytics head graph")
+    ap.add_argument("--render-jobs", type=int, default=THREADS, help="renders run side by side")
     add_calibration_args(ap)
     a = ap.parse_args()
     calibration_seeds(a)
@@ -61,7 +63,12 @@ def main():
         undo(model, folded(folded_calibration(a.checkpoint, ck), ck["names"]))
     os.makedirs(a.work, exist_ok=True)
     holdout = set(filter(None, a.holdout.split(",")))
-    dirs = render_calibration(a.sim, a.work, suite(a.scenario_dir, holdout, False), a)
+    q = RenderQueue(a.sim, a.render_jobs, log)
+    dirs = render_calibration(q, a.work, suite(a.scenario_dir, holdout, False), a)
+    try:
+        q.run()
+    except RenderError as e:
+        raise SystemExit(str(e))
     model, info = calibrate(model, dirs, log, names=ck["names"], per_class=a.per_class_calibration,
                             thresholds=THRESHOLDS, precision=a.calibration_precision or None)
     if info is None:

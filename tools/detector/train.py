@@ -8,7 +8,8 @@ number of optimizer steps (a busy machine makes the run slower, never shorter).
    suite scenarios except the held-out ones, the drives without roadwork, random layouts
    (rwdet/layouts.py) for more barrier rows, curves and closures on either side, and more
    layouts all rendered at dusk and with rows of parked cars (the look-alikes of those drives),
-   and with --parked-layouts N, N more with one site and rows of parked cars each;
+   and with --parked-layouts N, N more with one site and rows of parked cars each; the validation
+   and score-calibration sets are rendered in the same go, --render-jobs (2) renders at a time;
 2. trains the small YOLO-style network (rwdet/model.py) with task-aligned assignment, CIoU + DFL
    loss, "don't care" regions on unlabelled roadwork objects, AdamW, cosine schedule over
    --steps and an EMA of the weights; <work>/resume.pt every 500 steps (--resume continues);
@@ -52,18 +53,27 @@ from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.loss import DetectionLoss  # noqa: E402
 from rwdet.model import CLASS_NAMES, LEVEL_SETS, RoadworkYolo, count_parameters  # noqa: E402
 from rwdet.predict import FALSE, HIT, frames, match, mine_false_positives, predict, to_tensor  # noqa: E402
+from rwdet.render import RenderError, RenderQueue  # noqa: E402
 
 THRESHOLDS = (0.75, 0.70, 0.70, 0.70)
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 # Scenarios of the suite the model never sees in training (the evaluation's unseen drives).
 HOLDOUT = ("left_lane_closure", "curve_barrier_closure", "intersection_blockage", "trap_red_white_posts")
+# Variation seed of the held-out renders (heldout.py): no training or calibration render may use it.
+HELDOUT_SEED = 99
 # The training budget in optimizer steps, sized so that the whole command (rendering, training,
-# calibration, export) takes at most an hour on 2 free cores (42.7 min measured, models/README.md).
-STEPS = 8000
-# Head levels (rwdet/model.py): 8,16,32, or 4,8,16, which gives the elements of distant barrier
-# rows anchor cells of their own for about half as much again per step (models/README.md,
-# "A stride-4 level": better frames, but false roadworks in the study).
-LEVELS = "8,16,32"
+# calibration, export) takes at most an hour on 2 free cores (57.4 min measured, models/README.md).
+STEPS = 6000
+# Head levels (rwdet/model.py): 4,8,16 gives the elements of distant barrier rows anchor cells of
+# their own, for about 1.6 times the cost of a step at 8,16,32 (models/README.md, "A stride-4 level").
+LEVELS = "4,8,16"
+# The drives without roadwork again at these seeds: more car colours on the parked-car trap, whose
+# single cars the stride-4 weights trained without them confirmed as barriers (models/README.md).
+MORE_TRAP_SEEDS = "12,13"
+# Score calibration: per-class fits on four seeds' renders at 50 and 80 km/h, with a precision
+# floor (models/README.md, "Calibration on more drives").
+CALIB_SEEDS = "31,37,41,43"
+CALIBRATION_PRECISION = 0.97
 
 
 def level_set(text):
@@ -96,78 +106,90 @@ def log(msg):
     print(time.strftime("%H:%M:%S"), msg, flush=True)
 
 
-def render(sim, out, args):
-    if os.path.exists(os.path.join(out, "dataset.yaml")):
-        log(f"reusing rendered set {out}")
-        return
-    cmd = [sim, "render-dataset", "--out", out] + args
-    log("rendering: " + " ".join(cmd))
-    subprocess.run(cmd, check=True)
-
-
-def render_layouts(sim, work, name, count, seed, prefix, args, parked_rows=False, max_sites=3, clear_rows=False,
+def render_layouts(q, work, name, count, seed, prefix, args, parked_rows=False, max_sites=3, clear_rows=False,
                    two_tone=False):
-    """Writes `count` random layouts into <work>/<name> (kept for a later run) and renders them into
-    <work>/train_<name>; returns that folder."""
+    """Writes `count` random layouts into <work>/<name> (kept for a later run) and queues their
+    render into <work>/train_<name> on the RenderQueue q; returns that folder."""
     layout_dir, out = os.path.join(work, name), os.path.join(work, "train_" + name)
     if not os.path.exists(os.path.join(out, "dataset.yaml")):
-        files = write_layouts(layout_dir, count, seed, validator(sim), log, prefix, parked_rows, max_sites,
+        files = write_layouts(layout_dir, count, seed, validator(q.sim), log, prefix, parked_rows, max_sites,
                               clear_rows, two_tone)
     else:
         files = sorted(os.path.join(layout_dir, f) for f in os.listdir(layout_dir) if f.endswith(".yaml"))
-    render(sim, out, ["--scenarios"] + files + args.split())
-    return out
+    return q.add(out, ["--scenarios"] + files + args.split())
 
 
-def render_split(sim, sites_dir, traps_dir, scenarios, site_args, trap_args):
-    """Renders the scenarios with sites into sites_dir and those without into traps_dir, with their
-    own arguments: render-dataset sizes the background share per drive from its labelled frames,
-    which would keep none of a drive without roadwork. Returns the folders rendered."""
-    dirs = [sites_dir]
-    render(sim, sites_dir, ["--scenarios"] + [f for f in scenarios if has_sites(f)] + site_args.split())
+def render_split(q, sites_dir, traps_dir, scenarios, site_args, trap_args):
+    """Queues the render of the scenarios with sites into sites_dir and of those without into
+    traps_dir on the RenderQueue q, with their own arguments: render-dataset sizes the background
+    share per drive from its labelled frames, which would keep none of a drive without roadwork.
+    Returns the folders."""
+    dirs = [q.add(sites_dir, ["--scenarios"] + [f for f in scenarios if has_sites(f)] + site_args.split())]
     traps = [f for f in scenarios if not has_sites(f)]
     if traps:
-        render(sim, traps_dir, ["--scenarios"] + traps + trap_args.split())
-        dirs.append(traps_dir)
+        dirs.append(q.add(traps_dir, ["--scenarios"] + traps + trap_args.split()))
     return dirs
+
+
+def render_more_traps(q, work, scenarios, trap_args, seeds):
+    """Queues the drives without roadwork again at each of `seeds` (comma separated) into
+    <work>/traps_<seed>: the same roads and look-alikes with other car colours, light and
+    scenery draws. Returns the folders."""
+    traps = [f for f in scenarios if not has_sites(f)]
+    seeds = parse_seeds(seeds, "--more-trap-seeds")
+    if str(HELDOUT_SEED) in seeds:
+        raise SystemExit(f"--more-trap-seeds: {HELDOUT_SEED} is the seed of the held-out renders (heldout.py)")
+    return [q.add(os.path.join(work, f"traps_{seed}"), ["--scenarios"] + traps + trap_args.split() + ["--seed", seed])
+            for seed in seeds if traps]
 
 
 def add_calibration_args(ap):
     """The score-calibration options, shared with recalibrate.py."""
-    ap.add_argument("--calib-seeds", default="31",
+    ap.add_argument("--calib-seeds", default=CALIB_SEEDS,
                     help="variation seeds of the calibration renders, comma separated: one render of the training "
                          "scenarios per seed, each with its own scenery, light and jitter draws (the first into "
                          "<work>/calib and calib_traps, the others into calib_<seed> and calib_traps_<seed>)")
-    ap.add_argument("--calib-render-args", default="--speeds 50 --every 9 --size full --background-fraction 0.6",
+    ap.add_argument("--calib-render-args", default="--speeds 50,80 --every 9 --size full --background-fraction 0.6",
                     help="render-dataset arguments of the score-calibration set (training scenarios), "
                          "besides --scenarios and --seed")
-    ap.add_argument("--calib-trap-render-args", default="--speeds 50 --every 12 --size full",
+    ap.add_argument("--calib-trap-render-args", default="--speeds 50,80 --every 12 --size full",
                     help="render-dataset arguments of the calibration frames of drives without roadwork")
-    ap.add_argument("--per-class-calibration", action="store_true",
-                    help="one calibration fit per class instead of one for all (rwdet/calibrate.py)")
-    ap.add_argument("--calibration-precision", type=float, default=0.0,
+    ap.add_argument("--per-class-calibration", action=argparse.BooleanOptionalAction, default=True,
+                    help="one calibration fit per class (default), or one for all (rwdet/calibrate.py)")
+    ap.add_argument("--calibration-precision", type=float, default=CALIBRATION_PRECISION,
                     help="raise a class's calibrated threshold until the boxes it keeps on the calibration "
-                         "renders have this precision (e.g. 0.97; 0: off; rwdet/calibrate.py precision_floor)")
+                         "renders have this precision (0: off; rwdet/calibrate.py precision_floor)")
+
+
+def parse_seeds(text, option):
+    """'31,37' -> ['31', '37']; a clear error for anything else or a seed given twice."""
+    seeds = [s.strip() for s in text.split(",") if s.strip()]
+    if not all(s.isdigit() for s in seeds):
+        raise SystemExit(f"{option}: expected comma-separated integers, got '{text}'")
+    if len(set(map(int, seeds))) != len(seeds):
+        raise SystemExit(f"{option}: a seed given twice renders the same drives twice: '{text}'")
+    return seeds
 
 
 def calibration_seeds(a):
-    seeds = [s.strip() for s in a.calib_seeds.split(",") if s.strip()]
-    if not seeds or not all(s.isdigit() for s in seeds):
+    seeds = parse_seeds(a.calib_seeds, "--calib-seeds")
+    if not seeds:
         raise SystemExit(f"--calib-seeds: expected comma-separated integers, got '{a.calib_seeds}'")
-    if len(set(map(int, seeds))) != len(seeds):
-        raise SystemExit(f"--calib-seeds: a seed given twice renders the same drives twice: '{a.calib_seeds}'")
+    if str(HELDOUT_SEED) in seeds:
+        raise SystemExit(f"--calib-seeds: {HELDOUT_SEED} is the seed of the held-out renders (heldout.py)")
     for name in ("calib_render_args", "calib_trap_render_args"):
         if "--seed" in getattr(a, name).split():
             raise SystemExit(f"--{name.replace('_', '-')}: give the seeds with --calib-seeds, not --seed")
     return seeds
 
 
-def render_calibration(sim, work, scenarios, a):
-    """Renders the calibration sets, one per seed of --calib-seeds; returns their folders."""
+def render_calibration(q, work, scenarios, a):
+    """Queues the calibration sets on the RenderQueue q, one per seed of --calib-seeds; returns
+    their folders."""
     dirs = []
     for i, seed in enumerate(calibration_seeds(a)):
         suffix = "" if i == 0 else f"_{seed}"
-        dirs += render_split(sim, os.path.join(work, "calib" + suffix), os.path.join(work, "calib_traps" + suffix),
+        dirs += render_split(q, os.path.join(work, "calib" + suffix), os.path.join(work, "calib_traps" + suffix),
                              scenarios, f"{a.calib_render_args} --seed {seed}", f"{a.calib_trap_render_args} --seed {seed}")
     return dirs
 
@@ -367,6 +389,9 @@ def main():
                     help="arguments for render-dataset (training set), besides --scenarios")
     ap.add_argument("--trap-render-args", default="--speeds 30,50,80 --every 5 --seed 11 --size full",
                     help="arguments for render-dataset for the drives without roadwork (all background frames)")
+    ap.add_argument("--more-trap-seeds", default=MORE_TRAP_SEEDS,
+                    help="render the drives without roadwork again at these seeds (comma separated), into "
+                         "<work>/traps_<seed>: more car colours and light on the same roads ('' for none)")
     ap.add_argument("--layouts", type=int, default=48, help="random training layouts (rwdet/layouts.py; 0: none)")
     ap.add_argument("--layout-seed", type=int, default=7)
     ap.add_argument("--layout-render-args", default="--speeds 40,70 --every 7 --seed 13 --size full --background-fraction 0.6",
@@ -405,6 +430,8 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--imgsz", default="352,640", help="network input H,W")
     ap.add_argument("--threads", type=int, default=THREADS)
+    ap.add_argument("--render-jobs", type=int, default=THREADS,
+                    help="renders run side by side (the simulator renders on one core)")
     ap.add_argument("--mine-at", type=float, default=0.0,
                     help="after this fraction of the steps (e.g. 0.7), mine the model's false positives on the "
                          "training set and centre --hard-share of the windows on them (default 0: never; "
@@ -429,13 +456,16 @@ def main():
     os.makedirs(a.work, exist_ok=True)
     holdout = set(filter(None, a.holdout.split(",")))
 
+    q = RenderQueue(a.sim, a.render_jobs, log)
     if a.data:
         train_dirs = a.data
     else:
         if not a.sim:
             ap.error("give --sim (to render) or --data")
-        train_dirs = render_split(a.sim, os.path.join(a.work, "train"), os.path.join(a.work, "traps"),
+        train_dirs = render_split(q, os.path.join(a.work, "train"), os.path.join(a.work, "traps"),
                                   suite(a.scenario_dir, holdout, False), a.render_args, a.trap_render_args)
+        train_dirs += render_more_traps(q, a.work, suite(a.scenario_dir, holdout, False), a.trap_render_args,
+                                        a.more_trap_seeds)
         # (count, layout seed, folder, name prefix, render arguments, parked rows, max sites, clear rows,
         #  two-tone rows)
         for count, seed, name, prefix, args, *draw in (
@@ -445,14 +475,21 @@ def main():
                 (a.parked_layouts, a.parked_layout_seed, "parked_layouts", "parked_layout", a.parked_render_args,
                  True, 1, True, a.parked_two_tone)):
             if count:
-                train_dirs.append(render_layouts(a.sim, a.work, name, count, seed, prefix, args, *draw))
+                train_dirs.append(render_layouts(q, a.work, name, count, seed, prefix, args, *draw))
     if a.val is not None:
         val_dirs = a.val
     elif a.sim:
-        val_dirs = [os.path.join(a.work, "val")]
-        render(a.sim, val_dirs[0], ["--scenarios"] + suite(a.scenario_dir, holdout, True) + a.val_render_args.split())
+        val_dirs = [q.add(os.path.join(a.work, "val"),
+                          ["--scenarios"] + suite(a.scenario_dir, holdout, True) + a.val_render_args.split())]
     else:
         val_dirs = []
+    # The calibration sets are rendered now with the others, two at a time, not after the training.
+    calib_dirs = (render_calibration(q, a.work, suite(a.scenario_dir, holdout, False), a)
+                  if a.sim and not a.no_calibration else [])
+    try:
+        q.run()
+    except RenderError as e:
+        raise SystemExit(str(e))
     tp, cp = phase("render", tp, cp, timings)
 
     train = Dataset(train_dirs, in_w, in_h, log)
@@ -539,8 +576,7 @@ def main():
 
     recalibrate_bn(ema.model, train, rng)
     calibration = None
-    if a.sim and not a.no_calibration:
-        calib_dirs = render_calibration(a.sim, a.work, suite(a.scenario_dir, holdout, False), a)
+    if calib_dirs:
         _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES,
                                    per_class=a.per_class_calibration, thresholds=THRESHOLDS,
                                    precision=a.calibration_precision or None)

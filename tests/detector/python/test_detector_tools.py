@@ -29,8 +29,9 @@ from rwdet.loss import DetectionLoss, TaskAlignedAssigner, box_iou_pairwise  # n
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.model import RoadworkYolo, count_parameters  # noqa: E402
 from rwdet.predict import FALSE, HIT, IGNORED, match  # noqa: E402
+from rwdet.render import RenderError, RenderQueue  # noqa: E402
 from rwdet.synth import make_dataset  # noqa: E402
-from train import Sampler, calibration_dirs, crop, make_batch  # noqa: E402
+from train import Sampler, calibration_dirs, crop, make_batch, render_more_traps  # noqa: E402
 
 torch.set_num_threads(1)
 
@@ -332,6 +333,15 @@ class IgnoreRegions(unittest.TestCase):
                 ds.images[0], t)[1]
             self.assertIn(-1, flipped[:, 0].tolist())
 
+    def test_reading_threads_keep_the_order_and_the_pixels(self):
+        with tempfile.TemporaryDirectory() as d:
+            make_dataset(d, 12, seed=5)
+            one, many = Dataset([d], log=lambda *_: None, workers=1), Dataset([d], log=lambda *_: None, workers=3)
+            self.assertEqual(one.names, many.names)
+            for field in ("images", "labels", "ignores", "distractors"):
+                for a, b in zip(getattr(one, field), getattr(many, field)):
+                    np.testing.assert_array_equal(a, b)
+
     def test_windows_of_background_frames_centre_on_distractors_that_stay_background(self):
         with tempfile.TemporaryDirectory() as d:
             os.makedirs(os.path.join(d, "images"))
@@ -501,6 +511,73 @@ class Layouts(unittest.TestCase):
                     self.assertTrue({a["color"], b["color"]} <= light | dark, p)
                     self.assertGreaterEqual(b["s"] - a["s"], 5.0, p)  # 4.5 m cars: never overlapping
             self.assertGreater(pairs, 30)
+
+
+FAKE_SIM = """#!/bin/sh
+# render-dataset --out OUT ARGS...: the set "a" waits for "b" to have started (so only renders run
+# side by side finish), "bad" fails, the others write their dataset.yaml at once.
+out="$3"
+mkdir -p "$out" && touch "$out/started"
+echo "rendering $(basename "$out")"
+case "$out" in
+  */bad) echo "no such scenario"; exit 3 ;;
+  */a) i=0; while [ ! -e "$(dirname "$out")/b/started" ]; do i=$((i + 1)); [ $i -gt 200 ] && exit 4; sleep 0.05; done ;;
+esac
+echo "$@" > "$out/args" && touch "$out/dataset.yaml"
+"""
+
+
+class Rendering(unittest.TestCase):
+    def sim(self, d):
+        path = os.path.join(d, "fake-sim")
+        with open(path, "w") as f:
+            f.write(FAKE_SIM)
+        os.chmod(path, 0o755)
+        return path
+
+    def test_renders_run_side_by_side_and_a_rendered_set_is_reused(self):
+        with tempfile.TemporaryDirectory() as d:
+            logged = []
+            q = RenderQueue(self.sim(d), 2, logged.append)
+            for name in ("a", "b"):
+                self.assertEqual(q.add(os.path.join(d, name), ["--speeds", "50"]), os.path.join(d, name))
+            q.run()  # with one render at a time, "a" would give up waiting for "b"
+            for name in ("a", "b"):
+                self.assertTrue(os.path.exists(os.path.join(d, name, "dataset.yaml")))
+            q.add(os.path.join(d, "a"), ["--speeds", "80"])
+            q.run()
+            self.assertIn(f"reusing rendered set {os.path.join(d, 'a')}", logged)
+            with open(os.path.join(d, "a", "args")) as f:
+                self.assertIn("--speeds 50", f.read())
+
+    def test_a_failed_render_is_named_after_the_others_finish(self):
+        with tempfile.TemporaryDirectory() as d:
+            q = RenderQueue(self.sim(d), 2, lambda *_: None)
+            q.add(os.path.join(d, "bad"), [])
+            q.add(os.path.join(d, "c"), [])
+            with self.assertRaises(RenderError) as e:
+                q.run()
+            self.assertIn(os.path.join(d, "bad"), str(e.exception))
+            self.assertIn("no such scenario", str(e.exception))
+            self.assertTrue(os.path.exists(os.path.join(d, "c", "dataset.yaml")))
+            q = RenderQueue(os.path.join(d, "missing-sim"), 1, lambda *_: None)
+            q.add(os.path.join(d, "e"), [])
+            with self.assertRaises(RenderError) as e:
+                q.run()
+            self.assertIn("cannot run", str(e.exception))
+
+    def test_more_trap_seeds_render_only_the_drives_without_roadwork_and_never_the_held_out_seed(self):
+        with tempfile.TemporaryDirectory() as d:
+            trap = os.path.join(ROOT, "scenarios", "trap_walls_parked_cars.yaml")
+            site = os.path.join(ROOT, "scenarios", "urban_lane_closure.yaml")
+            q = RenderQueue(self.sim(d), 2, lambda *_: None)
+            dirs = render_more_traps(q, d, [site, trap], "--speeds 50 --seed 11", "12,13")
+            self.assertEqual(dirs, [os.path.join(d, "traps_12"), os.path.join(d, "traps_13")])
+            self.assertEqual(q.jobs[0][1], ["--scenarios", trap, "--speeds", "50", "--seed", "11", "--seed", "12"])
+            self.assertEqual(render_more_traps(q, d, [site, trap], "", ""), [])
+            for bad in ("12,99", "12,x", "12,12"):
+                with self.assertRaises(SystemExit):
+                    render_more_traps(q, d, [site, trap], "", bad)
 
 
 class Sampling(unittest.TestCase):

@@ -14,6 +14,7 @@ show them (the paper's hard background frames, aimed at the objects that cause f
 The boxes a partly trained model draws on nothing (hard negatives, train.py) are kept the same way."""
 import json
 import os
+from concurrent.futures import ThreadPoolExecutor
 
 import cv2
 import numpy as np
@@ -111,37 +112,53 @@ def list_images(root):
     return [(os.path.join(img_dir, n), os.path.join(root, "labels", os.path.splitext(n)[0] + ".txt")) for n in names]
 
 
+def load_frame(root, index, img_path, lbl_path, input_w, input_h):
+    """One image of a set, letterboxed to the network input, with its labels, ignore and distractor
+    boxes in input pixels: -> (image, labels, ignores, distractors)."""
+    img = cv2.imread(img_path, cv2.IMREAD_COLOR)
+    if img is None:
+        raise RuntimeError(f"cannot read {img_path}")
+    h, w = img.shape[:2]
+    lab = read_yolo_labels(lbl_path, w, h)
+    name = os.path.splitext(os.path.basename(img_path))[0]
+    ign = ignore_boxes(index.get(name), os.path.join(root, "ignore", name + ".txt"), lab, w, h)
+    dis = distractor_boxes(index.get(name), w, h)
+    lb, (sx, sy, px, py) = letterbox(img, input_w, input_h)
+    if len(lab):
+        lab[:, [1, 3]] = lab[:, [1, 3]] * sx + px
+        lab[:, [2, 4]] = lab[:, [2, 4]] * sy + py
+    for boxes in (ign, dis):
+        if len(boxes):
+            boxes[:, [0, 2]] = boxes[:, [0, 2]] * sx + px
+            boxes[:, [1, 3]] = boxes[:, [1, 3]] * sy + py
+    return lb, lab, ign, dis
+
+
+def load_workers():
+    """Threads that read the images: decoding a PNG and resizing it release the interpreter lock,
+    so the load of a set takes about half as long on two cores."""
+    return min(4, os.cpu_count() or 1)
+
+
 class Dataset:
-    def __init__(self, roots, input_w=640, input_h=352, log=print, every=1):
-        """every: keep every n-th image of each folder (quick subsets)."""
+    def __init__(self, roots, input_w=640, input_h=352, log=print, every=1, workers=None):
+        """every: keep every n-th image of each folder (quick subsets); workers: reading threads
+        (default load_workers()). The images keep the folders' order whatever the threads."""
         self.input_w, self.input_h = input_w, input_h
         self.images, self.labels, self.ignores, self.distractors, self.names = [], [], [], [], []
         self.hard = []  # hard negatives per image, [k, 4] input pixels: set by the training's mining
-        for root in roots:
-            index = read_truth_index(root)
-            for img_path, lbl_path in list_images(root)[::every]:
-                img = cv2.imread(img_path, cv2.IMREAD_COLOR)
-                if img is None:
-                    raise RuntimeError(f"cannot read {img_path}")
-                h, w = img.shape[:2]
-                lab = read_yolo_labels(lbl_path, w, h)
-                name = os.path.splitext(os.path.basename(img_path))[0]
-                ign = ignore_boxes(index.get(name), os.path.join(root, "ignore", name + ".txt"), lab, w, h)
-                dis = distractor_boxes(index.get(name), w, h)
-                lb, (sx, sy, px, py) = letterbox(img, input_w, input_h)
-                if len(lab):
-                    lab[:, [1, 3]] = lab[:, [1, 3]] * sx + px
-                    lab[:, [2, 4]] = lab[:, [2, 4]] * sy + py
-                for boxes in (ign, dis):
-                    if len(boxes):
-                        boxes[:, [0, 2]] = boxes[:, [0, 2]] * sx + px
-                        boxes[:, [1, 3]] = boxes[:, [1, 3]] * sy + py
-                self.images.append(lb)
-                self.labels.append(lab)
-                self.ignores.append(ign)
-                self.distractors.append(dis)
-                self.hard.append(np.zeros((0, 4), np.float32))
-                self.names.append(img_path)
+        with ThreadPoolExecutor(max(1, workers or load_workers())) as pool:
+            for root in roots:
+                index = read_truth_index(root)
+                files = list_images(root)[::every]
+                loaded = pool.map(lambda f, r=root, ix=index: load_frame(r, ix, f[0], f[1], input_w, input_h), files)
+                for (img_path, _), (lb, lab, ign, dis) in zip(files, loaded):
+                    self.images.append(lb)
+                    self.labels.append(lab)
+                    self.ignores.append(ign)
+                    self.distractors.append(dis)
+                    self.hard.append(np.zeros((0, 4), np.float32))
+                    self.names.append(img_path)
         n_bg = sum(1 for l in self.labels if len(l) == 0)
         log(f"dataset: {len(self.images)} images from {roots}, {n_bg} background "
             f"({100.0 * n_bg / max(1, len(self.images)):.0f}%), "

@@ -10,7 +10,7 @@ import torch
 import torch.nn as nn
 
 CLASS_NAMES = ["barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"]
-STRIDES = (8, 16, 32)  # the default level set
+STRIDES = (8, 16, 32)  # the YOLOv8 level set: what checkpoints without "strides" hold (train.py trains 4,8,16)
 LEVEL_SETS = ((8, 16, 32), (4, 8, 16))
 REG_MAX = 16
 
