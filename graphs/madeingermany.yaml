@@ -8,12 +8,12 @@ description: The paper's vehicle - camera, six LUX LiDARs fused by the ECU, odom
 #   odom           ODOMETRY       pose in the local frame, speed, yaw rate
 #   geo/origin     GEO_ORIGIN     WGS84 of the local frame's origin (first GNSS fix)
 # and drop the simulator's ground-truth writer that comes with the rig subgraph.
-# Needs the embedded model models/roadwork_yolo.onnx (docs/detector.md).
+# Needs the embedded model models/roadwork_yolo_raw.onnx (docs/detector.md).
 progress: lidar/objects
 parameters:
   scenario: ../scenarios/urban_lane_closure.yaml   # only while the rig is simulated
   speed_kmh: 0
-  model: ../models/roadwork_yolo.onnx
+  model: ../models/roadwork_yolo_raw.onnx  # raw head maps, decoded in C++: faster than the decoded graph (models/README.md)
   video: annotated.avi
   iou_kind: width   # see sim_oracle.yaml; full = the paper's matcher exactly
   box_margin: 0.0

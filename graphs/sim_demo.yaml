@@ -9,7 +9,7 @@ parameters:
   noise_m: -1           # LiDAR contour noise SD (m); -1: the scenario's (0.10)
   render: true          # the detector needs the frames
   video: annotated.avi  # "" = no video
-  model: ../models/roadwork_yolo.onnx
+  model: ../models/roadwork_yolo_raw.onnx  # raw head maps, decoded in C++: faster than the decoded graph (models/README.md)
   # The paper's full IoU against the assumed 1.60 m contour box can never match a 0.75 m cone
   # (IoU ~0.47 < 0.5); width-only IoU, with the ground line checked, finds them and adds no false
   # roadwork on the suite (docs/pipeline.md). --set iou_kind=full gives the paper's matcher.
