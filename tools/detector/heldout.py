@@ -14,7 +14,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from rwdet.render import RenderError, RenderQueue  # noqa: E402
+from rwdet.render import RenderQueue  # noqa: E402
 from train import HELDOUT_SEED, HOLDOUT, ROOT, THREADS, log, render_split, suite  # noqa: E402
 
 SITES = f"--speeds 50,80 --every 6 --seed {HELDOUT_SEED} --size full --background-fraction 0.6"
@@ -32,10 +32,7 @@ def main():
     for held_out, tag in ((True, "unseen"), (False, "seen")):
         render_split(q, os.path.join(a.out, "sites_" + tag), os.path.join(a.out, "traps_" + tag),
                      suite(a.scenario_dir, set(HOLDOUT), held_out), SITES, TRAPS)
-    try:
-        q.run()
-    except RenderError as e:
-        raise SystemExit(str(e))
+    q.run()
 
 
 if __name__ == "__main__":

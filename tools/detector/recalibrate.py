@@ -17,7 +17,7 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate, folded, undo  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
-from rwdet.render import RenderError, RenderQueue  # noqa: E402
+from rwdet.render import RenderQueue  # noqa: E402
 from train import (HOLDOUT, ROOT, THREADS, THRESHOLDS, add_calibration_args, calibration_seeds, log,  # noqa: E402
                    render_calibration, suite)
 
@@ -65,10 +65,7 @@ def main():
     holdout = set(filter(None, a.holdout.split(",")))
     q = RenderQueue(a.sim, a.render_jobs, log)
     dirs = render_calibration(q, a.work, suite(a.scenario_dir, holdout, False), a)
-    try:
-        q.run()
-    except RenderError as e:
-        raise SystemExit(str(e))
+    q.run()
     model, info = calibrate(model, dirs, log, names=ck["names"], per_class=a.per_class_calibration,
                             thresholds=THRESHOLDS, precision=a.calibration_precision or None)
     if info is None:

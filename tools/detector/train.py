@@ -53,7 +53,7 @@ from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.loss import DetectionLoss  # noqa: E402
 from rwdet.model import CLASS_NAMES, LEVEL_SETS, RoadworkYolo, count_parameters  # noqa: E402
 from rwdet.predict import FALSE, HIT, frames, match, mine_false_positives, predict, to_tensor  # noqa: E402
-from rwdet.render import RenderError, RenderQueue  # noqa: E402
+from rwdet.render import RenderQueue  # noqa: E402
 
 THRESHOLDS = (0.75, 0.70, 0.70, 0.70)
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -457,15 +457,15 @@ def main():
     holdout = set(filter(None, a.holdout.split(",")))
 
     q = RenderQueue(a.sim, a.render_jobs, log)
+    seen = suite(a.scenario_dir, holdout, False) if a.sim else []  # the training part of the suite
     if a.data:
         train_dirs = a.data
     else:
         if not a.sim:
             ap.error("give --sim (to render) or --data")
-        train_dirs = render_split(q, os.path.join(a.work, "train"), os.path.join(a.work, "traps"),
-                                  suite(a.scenario_dir, holdout, False), a.render_args, a.trap_render_args)
-        train_dirs += render_more_traps(q, a.work, suite(a.scenario_dir, holdout, False), a.trap_render_args,
-                                        a.more_trap_seeds)
+        train_dirs = render_split(q, os.path.join(a.work, "train"), os.path.join(a.work, "traps"), seen,
+                                  a.render_args, a.trap_render_args)
+        train_dirs += render_more_traps(q, a.work, seen, a.trap_render_args, a.more_trap_seeds)
         # (count, layout seed, folder, name prefix, render arguments, parked rows, max sites, clear rows,
         #  two-tone rows)
         for count, seed, name, prefix, args, *draw in (
@@ -484,12 +484,8 @@ def main():
     else:
         val_dirs = []
     # The calibration sets are rendered now with the others, two at a time, not after the training.
-    calib_dirs = (render_calibration(q, a.work, suite(a.scenario_dir, holdout, False), a)
-                  if a.sim and not a.no_calibration else [])
-    try:
-        q.run()
-    except RenderError as e:
-        raise SystemExit(str(e))
+    calib_dirs = render_calibration(q, a.work, seen, a) if a.sim and not a.no_calibration else []
+    q.run()
     tp, cp = phase("render", tp, cp, timings)
 
     train = Dataset(train_dirs, in_w, in_h, log)

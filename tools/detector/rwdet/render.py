@@ -10,8 +10,8 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 
 
-class RenderError(RuntimeError):
-    pass
+class RenderError(SystemExit):
+    """A render that failed: the tools exit with its message (SystemExit), the tests catch it."""
 
 
 class RenderQueue:
