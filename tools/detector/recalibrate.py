@@ -67,7 +67,8 @@ def main():
     dirs = render_calibration(q, a.work, suite(a.scenario_dir, holdout, False), a)
     q.run()
     model, info = calibrate(model, dirs, log, names=ck["names"], per_class=a.per_class_calibration,
-                            thresholds=THRESHOLDS, precision=a.calibration_precision or None)
+                            thresholds=THRESHOLDS, precision=a.calibration_precision or None,
+                            confidence=a.calibration_confidence)
     if info is None:
         raise SystemExit("calibration failed: too few boxes on the calibration renders")
     written = export_all(model, a.out, a.stem, names=ck["names"], ultralytics_style=a.ultralytics_style)

@@ -51,7 +51,7 @@ from rwdet.data import DISTRACTOR, HARD, IGNORE, Augmenter, Dataset  # noqa: E40
 from rwdet.export import export_all, save_checkpoint  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.loss import DetectionLoss  # noqa: E402
-from rwdet.model import CLASS_NAMES, LEVEL_SETS, RoadworkYolo, count_parameters  # noqa: E402
+from rwdet.model import ACT, ACTIVATIONS, CLASS_NAMES, LEVEL_SETS, RoadworkYolo, count_parameters  # noqa: E402
 from rwdet.predict import FALSE, HIT, frames, match, mine_false_positives, predict, to_tensor  # noqa: E402
 from rwdet.render import RenderQueue  # noqa: E402
 
@@ -67,13 +67,17 @@ STEPS = 6000
 # Head levels (rwdet/model.py): 4,8,16 gives the elements of distant barrier rows anchor cells of
 # their own, for about 1.6 times the cost of a step at 8,16,32 (models/README.md, "A stride-4 level").
 LEVELS = "4,8,16"
+# Leaky ReLU: the network runs in 0.65 times SiLU's time in OpenCV DNN (rwdet/model.py).
+ACTIVATION = "leaky_relu"
 # The drives without roadwork again at these seeds: more car colours on the parked-car trap, whose
 # single cars the stride-4 weights trained without them confirmed as barriers (models/README.md).
 MORE_TRAP_SEEDS = "12,13"
 # Score calibration: per-class fits on four seeds' renders at 50 and 80 km/h, with a precision
-# floor (models/README.md, "Calibration on more drives").
+# floor that the lower 95% bound of each class's precision must reach (models/README.md,
+# "Calibration on more drives" and "A precision floor with a margin").
 CALIB_SEEDS = "31,37,41,43"
 CALIBRATION_PRECISION = 0.97
+CALIBRATION_CONFIDENCE = 0.95
 
 
 def level_set(text):
@@ -159,6 +163,20 @@ def add_calibration_args(ap):
     ap.add_argument("--calibration-precision", type=float, default=CALIBRATION_PRECISION,
                     help="raise a class's calibrated threshold until the boxes it keeps on the calibration "
                          "renders have this precision (0: off; rwdet/calibrate.py precision_floor)")
+    ap.add_argument("--calibration-confidence", type=confidence_level, default=CALIBRATION_CONFIDENCE,
+                    help="with --calibration-precision: the lower bound of the kept boxes' precision at this "
+                         "confidence must reach it, not the precision seen (0: the precision seen)")
+
+
+def confidence_level(text):
+    """--calibration-confidence: 0 (off) or a level in (0.5, 1)."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = None
+    if v is None or not (v == 0 or 0.5 < v < 1):
+        raise argparse.ArgumentTypeError(f"expected 0 (off) or a confidence between 0.5 and 1, got '{text}'")
+    return v
 
 
 def parse_seeds(text, option):
@@ -424,6 +442,8 @@ def main():
     ap.add_argument("--stem", default="roadwork_yolo")
     ap.add_argument("--steps", type=int, default=STEPS, help="optimizer steps (the training budget)")
     ap.add_argument("--strides", default=LEVELS, type=level_set, help="head levels: 4,8,16 or 8,16,32 (rwdet/model.py)")
+    ap.add_argument("--act", default=ACTIVATION, choices=sorted(ACTIVATIONS),
+                    help="activation after each convolution (rwdet/model.py: leaky_relu runs faster in OpenCV DNN)")
     ap.add_argument("--batch", type=int, default=16)
     ap.add_argument("--crop", default="320,192", help="train on W,H windows of the input-sized frames ('' = full frames)")
     ap.add_argument("--lr", type=float, default=2e-3)
@@ -495,8 +515,8 @@ def main():
     nc = len(CLASS_NAMES)
     tp, cp = phase("load", tp, cp, timings)
 
-    model = RoadworkYolo(nc=nc, strides=a.strides)
-    log(f"model: {count_parameters(model)} parameters, strides {model.strides}, input {in_w}x{in_h}")
+    model = RoadworkYolo(nc=nc, strides=a.strides, act=a.act)
+    log(f"model: {count_parameters(model)} parameters, strides {model.strides}, {model.act}, input {in_w}x{in_h}")
     ema = EMA(model)
     decay, no_decay = [], []
     for n, p in model.named_parameters():
@@ -516,6 +536,8 @@ def main():
     resume_path = os.path.join(a.work, "resume.pt")
     if a.resume and os.path.exists(resume_path):
         st = torch.load(resume_path, map_location="cpu")
+        if st.get("act", ACT) != a.act:  # the weights would load, and be wrong
+            raise SystemExit(f"--resume: {resume_path} was trained with --act {st.get('act', ACT)}, not {a.act}")
         model.load_state_dict(st["model"])
         ema.model.load_state_dict(st["ema"])
         ema.updates = st["ema_updates"]
@@ -564,7 +586,7 @@ def main():
         if step % 500 == 0 or step == total:
             torch.save({"model": model.state_dict(), "ema": ema.model.state_dict(), "ema_updates": ema.updates,
                         "opt": opt.state_dict(), "rng": rng.bit_generator.state, "sampler": sampler.state(),
-                        "step": step, "history": history, "hard": train.hard if mined else None},
+                        "step": step, "history": history, "hard": train.hard if mined else None, "act": a.act},
                        resume_path + ".tmp")
             os.replace(resume_path + ".tmp", resume_path)
             save_checkpoint(os.path.join(a.work, "last.pt"), ema.model, CLASS_NAMES, {"step": step})
@@ -575,7 +597,8 @@ def main():
     if calib_dirs:
         _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES,
                                    per_class=a.per_class_calibration, thresholds=THRESHOLDS,
-                                   precision=a.calibration_precision or None)
+                                   precision=a.calibration_precision or None,
+                                   confidence=a.calibration_confidence)
     written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES)
     if val is not None:
         history.append({"final_val": quick_eval(ema.model, val, nc)})

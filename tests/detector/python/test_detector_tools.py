@@ -2,8 +2,11 @@
 Ultralytics converter cuts the right tensors, the loss and one training step behave, ignore
 regions reach the loss as "don't care", training windows find the look-alike distractors, the
 random training layouts keep the ego lane open, hard negatives are scored and mined the way the
-evaluation scores them and reach the training windows but not the loss, and the OpenMP threads
-spin only on free cores."""
+evaluation scores them and reach the training windows but not the loss, the score calibration's
+precision floor holds its target (or its lower confidence bound does), a leaky-ReLU network
+exports and keeps its activation, and the OpenMP threads spin only on free cores."""
+import argparse
+import copy
 import json
 import os
 import subprocess
@@ -21,17 +24,17 @@ sys.path.insert(0, os.path.join(ROOT, "tools", "detector"))
 
 from convert_ultralytics import convert  # noqa: E402
 from rwdet import omp_wait  # noqa: E402
-from rwdet.calibrate import apply as apply_calibration, fit_per_class, folded, precision_floor, undo  # noqa: E402
+from rwdet.calibrate import apply as apply_calibration, fit_per_class, folded, precision_floor, undo, wilson_lower  # noqa: E402
 from rwdet.data import Augmenter, Dataset, letterbox, letterbox_params  # noqa: E402
 from rwdet.decode import OpenCVDecoded, UltralyticsDecoded, decode_maps  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
 from rwdet.loss import DetectionLoss, TaskAlignedAssigner, box_iou_pairwise  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
-from rwdet.model import RoadworkYolo, count_parameters  # noqa: E402
+from rwdet.model import CLASS_NAMES, RoadworkYolo, count_parameters  # noqa: E402
 from rwdet.predict import FALSE, HIT, IGNORED, match  # noqa: E402
 from rwdet.render import RenderError, RenderQueue  # noqa: E402
 from rwdet.synth import make_dataset  # noqa: E402
-from train import Sampler, calibration_dirs, crop, make_batch, render_more_traps  # noqa: E402
+from train import Sampler, calibration_dirs, confidence_level, crop, make_batch, render_more_traps  # noqa: E402
 
 torch.set_num_threads(1)
 
@@ -105,6 +108,33 @@ class Exports(unittest.TestCase):
             self.assertEqual(conv_md["roadwork_layout"], "raw")
 
 
+    def test_a_leaky_relu_model_exports_no_sigmoid_and_keeps_its_activation_in_the_checkpoint(self):
+        torch.manual_seed(3)
+        m = RoadworkYolo(width=(8, 16, 16, 24, 32), head=(16, 16), strides=(4, 8, 16), act="leaky_relu").eval()
+        with tempfile.TemporaryDirectory() as d:
+            files = export_all(m, d, "t", torchscript=False)
+            ops = [n.op_type for n in onnx.load(files["raw"]).graph.node]
+            self.assertEqual(ops.count("LeakyRelu"), sum(isinstance(k, torch.nn.LeakyReLU) for k in m.modules()))
+            self.assertNotIn("Sigmoid", ops)  # what OpenCV 4.6 runs apart from the convolutions
+            x = np.random.default_rng(0).random((1, 3, 352, 640), dtype=np.float32)
+            net = cv2.dnn.readNetFromONNX(files["raw"])
+            net.setInput(x)
+            outs = sorted(net.forward(net.getUnconnectedOutLayersNames()), key=lambda a: -a.size)
+            with torch.no_grad():
+                ref = copy.deepcopy(m).fuse()(torch.from_numpy(x))
+            for a, b in zip(outs, ref):
+                self.assertLess(np.abs(a - b.numpy()).max(), 1e-4)
+            save_checkpoint(os.path.join(d, "a.pt"), m, CLASS_NAMES)
+            back, ck = load_checkpoint(os.path.join(d, "a.pt"))
+            self.assertEqual((ck["act"], back.act), ("leaky_relu", "leaky_relu"))
+            self.assertIsInstance(back.stem.act, torch.nn.LeakyReLU)
+            del ck["act"]  # a checkpoint from before the choice: SiLU
+            torch.save(ck, os.path.join(d, "old.pt"))
+            self.assertIsInstance(load_checkpoint(os.path.join(d, "old.pt"))[0].stem.act, torch.nn.SiLU)
+        with self.assertRaises(ValueError):
+            RoadworkYolo(act="gelu")
+
+
 class Calibration(unittest.TestCase):
     def test_each_class_gets_its_own_fit_unless_it_has_too_few_boxes(self):
         rng = np.random.default_rng(4)
@@ -166,6 +196,61 @@ class Calibration(unittest.TestCase):
         b_inv, rep = precision_floor(z, hits, -1.0, b0, thr, 0.97)
         self.assertEqual(b_inv, b0)
         self.assertTrue(rep["unreachable"])
+
+    def test_wilson_lower_bound_covers_the_true_precision_at_its_confidence(self):
+        # 97 of 100 at 95%: by hand, (0.97 + z^2/200 - z sqrt(0.97 * 0.03 / 100 + z^2 / 40000)) / (1 + z^2/100)
+        self.assertAlmostEqual(float(wilson_lower(97, 100, 0.95)), 0.9273, places=3)
+        self.assertLess(float(wilson_lower(97, 100, 0.95)), float(wilson_lower(970, 1000, 0.95)))  # more boxes, tighter
+        self.assertLess(float(wilson_lower(97, 100, 0.99)), float(wilson_lower(97, 100, 0.95)))
+        self.assertAlmostEqual(float(wilson_lower(0, 50, 0.95)), 0.0)
+        # on draws of 500 boxes right 97% of the time, the bound is under 0.97 in about 95% of them
+        rng = np.random.default_rng(3)
+        right = rng.binomial(500, 0.97, 4000)
+        covered = (wilson_lower(right, np.full(4000, 500), 0.95) <= 0.97).mean()
+        self.assertGreater(covered, 0.92)
+        self.assertLess(covered, 0.98)
+
+    def test_calibration_confidence_is_off_or_a_level_above_one_half(self):
+        self.assertEqual(confidence_level("0.95"), 0.95)
+        self.assertEqual(confidence_level("0"), 0.0)
+        for bad in ("1", "0.5", "1.2", "-0.9", "x", "nan"):
+            with self.assertRaises(argparse.ArgumentTypeError):
+                confidence_level(bad)
+
+    def test_precision_floor_with_a_confidence_keeps_the_most_boxes_whose_bound_reaches_the_target(self):
+        rng = np.random.default_rng(5)
+        z = rng.normal(0, 2, 4000)
+        hits = (rng.random(4000) < 1 / (1 + np.exp(-2 * z))).astype(np.float64)
+        thr, b0 = 0.75, 0.5
+        b_seen, seen = precision_floor(z, hits, 1.0, b0, thr, 0.97)
+        b, rep = precision_floor(z, hits, 1.0, b0, thr, 0.97, confidence=0.95)
+        self.assertLess(b, b_seen)  # stricter than the floor on the precision seen
+        n = rep["after"]["boxes"]
+        self.assertLess(n, seen["after"]["boxes"])
+        k = z + b >= np.log(thr / (1 - thr))
+        self.assertEqual(int(k.sum()), n)
+        self.assertEqual(rep["after"]["precision"], hits[k].mean())
+        self.assertGreaterEqual(rep["after"]["lower_bound"], 0.97)
+        self.assertAlmostEqual(rep["after"]["lower_bound"], float(wilson_lower(hits[k].sum(), n, 0.95)))
+        self.assertGreater(rep["after"]["precision"], 0.97)
+        self.assertEqual(rep["confidence"], 0.95)
+        # the most boxes that reach it: no longer run of the best boxes has a bound at the target
+        y = hits[np.argsort(-z)]
+        m = np.arange(1, len(y) + 1)
+        self.assertLess(wilson_lower(np.cumsum(y), m, 0.95)[n:seen["before"]["boxes"]].max(), 0.97)
+        # a threshold whose boxes' bound already reaches the target is left as it is
+        b_kept, rep = precision_floor(z, hits, 1.0, b, thr, 0.95, confidence=0.95)
+        self.assertEqual(b_kept, b)
+        self.assertIs(rep["after"], rep["before"])
+        # where the best boxes are too few or too mixed for the bound to reach the target, b stays and the
+        # report says so, though their precision seen reaches it
+        rng = np.random.default_rng(5)
+        z = rng.normal(0, 2, 4000)
+        mixed = (rng.random(4000) < 1 / (1 + np.exp(-z))).astype(np.float64)  # the best right about 98% of the time
+        b_mixed, rep = precision_floor(z, mixed, 1.0, b0, thr, 0.97, confidence=0.95)
+        self.assertEqual(b_mixed, b0)
+        self.assertTrue(rep["unreachable"])
+        self.assertFalse(precision_floor(z, mixed, 1.0, b0, thr, 0.97)[1].get("unreachable"))
 
     def test_folded_fits_map_each_class_logit(self):
         m = tiny()

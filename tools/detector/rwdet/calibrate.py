@@ -10,13 +10,15 @@ nothing changes at inference.
 
 With per_class, each class c gets its own a_c, b_c (a class with too few boxes, or boxes all
 right or all wrong, takes the common fit). It makes the thresholds mean the same for every
-class and meets more frame-level targets, but it lowers the barrier threshold enough that
-single parked cars became confirmed roadworks in the accuracy study; it is off by default
-(models/README.md).
+class and meets more frame-level targets (train.py fits per class by default).
 
-With a precision target (precision_floor, off by default), each class's threshold is then
-tightened where the calibration boxes it keeps fall short of that precision.
+With a precision target (precision_floor), each class's threshold is then tightened where the
+calibration boxes it keeps fall short of that precision; with a confidence, where the lower
+confidence bound of their precision falls short of it, so that the target also holds, with that
+confidence, on drives the fit never saw.
 """
+from statistics import NormalDist
+
 import numpy as np
 import torch
 
@@ -90,12 +92,26 @@ def folded(info, names):
     return [(info["classes"][n]["a"], info["classes"][n]["b"]) for n in names]
 
 
-def precision_floor(logits, hits, a, b, threshold, precision):
+def wilson_lower(true_positives, boxes, confidence):
+    """One-sided lower bound, at `confidence`, of a precision seen as true_positives of boxes
+    (Wilson score interval; elementwise)."""
+    n = np.asarray(boxes, np.float64)
+    p = np.asarray(true_positives, np.float64) / n
+    z = NormalDist().inv_cdf(confidence)
+    centre = p + z * z / (2 * n)
+    spread = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return (centre - spread) / (1 + z * z / n)
+
+
+def precision_floor(logits, hits, a, b, threshold, precision, confidence=0.0):
     """The class's b, lowered if needed so that the boxes the threshold keeps, sigmoid(a*z + b) >=
     threshold, have at least `precision` on these renders, keeping as many boxes as that allows.
     The Platt fit makes a score a probability; the precision a threshold yields also depends on how
-    many boxes score above it, and this is the operating point the targets are set for. Never
-    raises b (never keeps more boxes than the fit does). -> (b, report)."""
+    many boxes score above it, and this is the operating point the targets are set for. With a
+    confidence (0.95, say), the lower bound of that precision at this confidence (wilson_lower)
+    must reach `precision`, not the precision seen: a threshold that just reaches the target on
+    these renders misses it on other drives about half the time. Never raises b (never keeps more
+    boxes than the fit does). -> (b, report)."""
     if a <= 0:  # a fit that inverts the scores has no threshold to tighten
         return b, {"target": precision, "before": {"boxes": 0, "precision": None},
                    "after": {"boxes": 0, "precision": None}, "fitted_b": b, "unreachable": True,
@@ -104,31 +120,41 @@ def precision_floor(logits, hits, a, b, threshold, precision):
     z_thr = (t - b) / a  # raw logit the threshold stands for
     order = np.argsort(-logits, kind="stable")
     z, y = logits[order], hits[order]
-    prec = np.cumsum(y) / np.arange(1, len(y) + 1)
+    n = np.arange(1, len(y) + 1)
+    prec = np.cumsum(y) / n
+    held = wilson_lower(np.cumsum(y), n, confidence) if confidence else prec  # what must reach the target
     kept = int((z >= z_thr).sum())
-    report = {"target": precision, "fitted_b": b,
-              "before": {"boxes": kept, "precision": float(prec[kept - 1]) if kept else None}}
-    if kept < MIN_BOXES or prec[kept - 1] >= precision:
+
+    def point(k):
+        out = {"boxes": k, "precision": float(prec[k - 1]) if k else None}
+        if confidence and k:
+            out["lower_bound"] = float(held[k - 1])
+        return out
+
+    report = {"target": precision, "fitted_b": b, "before": point(kept)}
+    if confidence:
+        report["confidence"] = confidence
+    if kept < MIN_BOXES or held[kept - 1] >= precision:
         report["after"] = report["before"]
         report["too_few"] = kept < MIN_BOXES
         return b, report
     # the most boxes (index i, in score order) that reach the precision, cut between two distinct logits
-    ok = np.nonzero((prec[:kept - 1] >= precision) & (z[:kept - 1] > z[1:kept]))[0]
+    ok = np.nonzero((held[:kept - 1] >= precision) & (z[:kept - 1] > z[1:kept]))[0]
     if not len(ok):
         report["after"] = report["before"]
         report["unreachable"] = True
         return b, report
     i = int(ok[-1])
     z_new = 0.5 * (z[i] + z[i + 1])
-    report["after"] = {"boxes": i + 1, "precision": float(prec[i])}
+    report["after"] = point(i + 1)
     return float(t - a * z_new), report
 
 
-def fit_per_class(logits, hits, classes, names, per_class=True, thresholds=None, precision=None):
+def fit_per_class(logits, hits, classes, names, per_class=True, thresholds=None, precision=None, confidence=0.0):
     """One (a, b) per class, and what was fitted: a class whose boxes are not fittable (or every
     class, without per_class) takes the fit of all boxes together. With precision, each class's
     b is then lowered where needed so that its threshold (thresholds[c]) keeps boxes of at least that
-    precision on these renders (precision_floor)."""
+    precision on these renders, or with confidence, of that lower bound (precision_floor)."""
     pooled = fit(logits, hits)
     info = {"boxes": int(len(hits)), "true_positives": int(hits.sum()), "pooled": {"a": pooled[0], "b": pooled[1]},
             "classes": {}}
@@ -140,11 +166,18 @@ def fit_per_class(logits, hits, classes, names, per_class=True, thresholds=None,
         entry = {"a": a, "b": b, "boxes": int(m.sum()), "true_positives": int(hits[m].sum()),
                  "fit": "own" if own else "pooled"}
         if precision:
-            b, entry["precision_floor"] = precision_floor(logits[m], hits[m], a, b, thresholds[c], precision)
+            b, entry["precision_floor"] = precision_floor(logits[m], hits[m], a, b, thresholds[c], precision,
+                                                          confidence)
             entry["b"] = b
         ab.append((a, b))
         info["classes"][name] = entry
     return ab, info
+
+
+def _at(point, confidence):
+    """' at 0.975 (lower 95% bound 0.968)' for a report point."""
+    bound = f" (lower {confidence:.0%} bound {point['lower_bound']:.3f})" if "lower_bound" in point else ""
+    return f" at {point['precision']:.3f}{bound}"
 
 
 def log_floors(info, log):
@@ -152,26 +185,26 @@ def log_floors(info, log):
         f = c.get("precision_floor")
         if not f or f.get("too_few"):
             continue
-        before, after = f["before"], f["after"]
+        before, after, conf = f["before"], f["after"], f.get("confidence", 0.0)
         if f.get("unreachable"):
             what = "unreachable" + (f" ({f['reason']})" if "reason" in f else "")
         elif after is before:
             what = "kept"
         else:
-            what = f"b {f['fitted_b']:.3f} -> {c['b']:.3f}, {after['boxes']} boxes at {after['precision']:.3f}"
-        at = "" if before["precision"] is None else f" at {before['precision']:.3f}"
+            what = f"b {f['fitted_b']:.3f} -> {c['b']:.3f}, {after['boxes']} boxes{_at(after, conf)}"
+        at = "" if before["precision"] is None else _at(before, conf)
         log(f"  precision floor {f['target']:.2f} {name}: {before['boxes']} boxes{at} above the threshold: {what}")
 
 
 def calibrate(model, roots, log=print, every=1, iou=MATCH_IOU, names=None, per_class=False, thresholds=None,
-              precision=None):
-    """precision (with thresholds, one per class): see precision_floor."""
+              precision=None, confidence=0.0):
+    """precision and confidence (with thresholds, one per class): see precision_floor."""
     logits, hits, classes = collect(model, roots, every=every, iou=iou)
     if not fittable(hits):
         log(f"calibration skipped: {len(hits)} boxes, {int(hits.sum())} true")
         return model, None
     ab, info = fit_per_class(logits, hits, classes, names or [str(c) for c in range(model.nc)], per_class,
-                             thresholds, precision)
+                             thresholds, precision, confidence)
     p = info["pooled"]
     log_floors(info, log)
     if not per_class:

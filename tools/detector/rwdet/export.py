@@ -6,7 +6,7 @@ import onnx
 import torch
 
 from .decode import OpenCVDecoded, UltralyticsDecoded
-from .model import CLASS_NAMES, STRIDES, RoadworkYolo
+from .model import ACT, CLASS_NAMES, STRIDES, RoadworkYolo
 from .onnx_utils import set_metadata, strip_identity
 
 OPSET = 12
@@ -26,9 +26,10 @@ class RawMaps(torch.nn.Module):
 
 def load_checkpoint(path):
     ck = torch.load(path, map_location="cpu")
-    # Checkpoints from before the choice of level sets have no "strides": they are 8/16/32.
+    # Checkpoints from before the choice of level sets have no "strides": they are 8/16/32; from
+    # before the choice of activation no "act": SiLU.
     model = RoadworkYolo(nc=len(ck["names"]), width=tuple(ck["width"]), head=tuple(ck["head"]),
-                         strides=tuple(ck.get("strides", STRIDES)))
+                         strides=tuple(ck.get("strides", STRIDES)), act=ck.get("act", ACT))
     model.load_state_dict(ck["state_dict"])
     return model.eval(), ck
 
@@ -36,7 +37,7 @@ def load_checkpoint(path):
 def save_checkpoint(path, model, names, extra=None):
     ck = {"state_dict": model.state_dict(), "names": list(names), "width": list(model.width),
           "head": list(model.head_width),
-          "strides": list(model.strides)}
+          "strides": list(model.strides), "act": model.act}
     ck.update(extra or {})
     tmp = path + ".tmp"
     torch.save(ck, tmp)

@@ -5,6 +5,10 @@ the backbone's stride-4 stage gives the elements of a distant barrier row, 6-12 
 overlapping their neighbours, anchor cells of their own. The network returns its three raw head
 maps [B, 4*reg_max + nc, H, W], finest first; decoding lives in `decode.py` so that every export
 form shares the same weights and the same maths.
+
+The activation is SiLU, as in YOLOv8, or leaky ReLU: OpenCV DNN 4.6 runs SiLU as a Sigmoid and a
+Mul of their own after each convolution, and their exponentials are about a third of the
+network's time there, where a (leaky) ReLU is folded into the convolution and costs nothing.
 """
 import torch
 import torch.nn as nn
@@ -13,10 +17,13 @@ CLASS_NAMES = ["barrier", "traffic_cone", "panel_pass_left", "panel_pass_right"]
 STRIDES = (8, 16, 32)  # the YOLOv8 level set: what checkpoints without "strides" hold (train.py trains 4,8,16)
 LEVEL_SETS = ((8, 16, 32), (4, 8, 16))
 REG_MAX = 16
+ACTIVATIONS = {"silu": nn.SiLU, "leaky_relu": lambda: nn.LeakyReLU(0.1)}
+ACT = "silu"  # what checkpoints without "act" hold (train.py trains leaky_relu)
 
 
 class Conv(nn.Module):
-    """Conv + BatchNorm + SiLU; BN is folded into the conv before export."""
+    """Conv + BatchNorm + activation (SiLU until the model sets its own); BN is folded into the conv
+    before export."""
 
     def __init__(self, c1, c2, k=3, s=1):
         super().__init__()
@@ -106,14 +113,16 @@ class LightHeadLevel(HeadLevel):
 
 
 class RoadworkYolo(nn.Module):
-    def __init__(self, nc=4, width=(16, 32, 48, 64, 96), head=(32, 48), strides=STRIDES):
+    def __init__(self, nc=4, width=(16, 32, 48, 64, 96), head=(32, 48), strides=STRIDES, act=ACT):
         super().__init__()
         w0, w1, w2, w3, w4 = width
         strides = tuple(int(s) for s in strides)
         if strides not in LEVEL_SETS:
             raise ValueError(f"strides {strides}: expected one of {LEVEL_SETS}")
+        if act not in ACTIVATIONS:
+            raise ValueError(f"activation '{act}': expected one of {', '.join(ACTIVATIONS)}")
         self.nc = nc
-        self.width, self.head_width, self.strides = tuple(width), tuple(head), strides
+        self.width, self.head_width, self.strides, self.act = tuple(width), tuple(head), strides, act
         self.stem = Conv(3, w0, 3, 2)
         self.s2 = nn.Sequential(Conv(w0, w1, 3, 2), C2f(w1, w1, 1))
         self.s3 = nn.Sequential(Conv(w1, w2, 3, 2), C2f(w2, w2, 1))
@@ -137,6 +146,9 @@ class RoadworkYolo(nn.Module):
             self.bu3 = C2f(c2 + w2, w2, 1, shortcut=False)
             self.heads = nn.ModuleList([LightHeadLevel(c2, nc, c2, head[0]),
                                         HeadLevel(w2, nc, head[0], head[1]), HeadLevel(w3, nc, head[0], head[1])])
+        for m in self.modules():
+            if isinstance(m, Conv):
+                m.act = ACTIVATIONS[act]()
         self._init_bias()
 
     def _init_bias(self):
