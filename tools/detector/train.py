@@ -74,7 +74,7 @@ ACTIVATION = "leaky_relu"
 MORE_TRAP_SEEDS = "12,13"
 # Score calibration: per-class fits on four seeds' renders at 50 and 80 km/h, with a precision
 # floor that the lower 95% bound of each class's precision must reach (models/README.md,
-# "Calibration on more drives" and "A precision floor with a margin").
+# "Training", "Calibration on more drives" and "A margin on the floor").
 CALIB_SEEDS = "31,37,41,43"
 CALIBRATION_PRECISION = 0.97
 CALIBRATION_CONFIDENCE = 0.95
