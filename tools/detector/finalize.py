@@ -16,8 +16,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate  # noqa: E402
 from rwdet.data import Dataset  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
-from train import (CALIBRATION_CONFIDENCE, CALIBRATION_PRECISION, THRESHOLDS, calibration_dirs, confidence_level,  # noqa: E402
-                   log, quick_eval, recalibrate_bn)
+from train import add_fit_args, calibration_dirs, fit_options, log, quick_eval, recalibrate_bn  # noqa: E402
 
 
 def main():
@@ -28,12 +27,7 @@ def main():
     ap.add_argument("--stem", default="roadwork_yolo")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--ultralytics-style", action="store_true")
-    ap.add_argument("--per-class-calibration", action=argparse.BooleanOptionalAction, default=True,
-                    help="one calibration fit per class (default, as train.py), or one for all")
-    ap.add_argument("--calibration-precision", type=float, default=CALIBRATION_PRECISION,
-                    help="precision the class thresholds keep on the calibration renders (0: off; train.py)")
-    ap.add_argument("--calibration-confidence", type=confidence_level, default=CALIBRATION_CONFIDENCE,
-                    help="confidence of the lower precision bound that must reach it (0: off; train.py)")
+    add_fit_args(ap)
     a = ap.parse_args()
     torch.set_num_threads(2)
     rng = np.random.default_rng(a.seed)
@@ -41,9 +35,7 @@ def main():
     calib = calibration_dirs(a.work)
     # BN statistics from full frames of the training scenarios (the calibration renders)
     recalibrate_bn(model, Dataset(calib, log=log, every=3), rng)
-    model, info = calibrate(model, calib, log, names=ck["names"], per_class=a.per_class_calibration,
-                            thresholds=THRESHOLDS, precision=a.calibration_precision or None,
-                            confidence=a.calibration_confidence)
+    model, info = calibrate(model, calib, log, names=ck["names"], **fit_options(a))
     val_dir = os.path.join(a.work, "val")
     val = quick_eval(model, Dataset([val_dir], log=log), model.nc) if os.path.isdir(val_dir) else None
     if val:

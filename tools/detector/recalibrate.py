@@ -18,7 +18,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.calibrate import calibrate, folded, undo  # noqa: E402
 from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
 from rwdet.render import RenderQueue  # noqa: E402
-from train import (HOLDOUT, ROOT, THREADS, THRESHOLDS, add_calibration_args, calibration_seeds, log,  # noqa: E402
+from train import (HOLDOUT, ROOT, THREADS, add_calibration_args, calibration_seeds, fit_options, log,  # noqa: E402
                    render_calibration, suite)
 
 
@@ -66,9 +66,7 @@ def main():
     q = RenderQueue(a.sim, a.render_jobs, log)
     dirs = render_calibration(q, a.work, suite(a.scenario_dir, holdout, False), a)
     q.run()
-    model, info = calibrate(model, dirs, log, names=ck["names"], per_class=a.per_class_calibration,
-                            thresholds=THRESHOLDS, precision=a.calibration_precision or None,
-                            confidence=a.calibration_confidence)
+    model, info = calibrate(model, dirs, log, names=ck["names"], **fit_options(a))
     if info is None:
         raise SystemExit("calibration failed: too few boxes on the calibration renders")
     written = export_all(model, a.out, a.stem, names=ck["names"], ultralytics_style=a.ultralytics_style)

@@ -158,6 +158,11 @@ def add_calibration_args(ap):
                          "besides --scenarios and --seed")
     ap.add_argument("--calib-trap-render-args", default="--speeds 50,80 --every 12 --size full",
                     help="render-dataset arguments of the calibration frames of drives without roadwork")
+    add_fit_args(ap)
+
+
+def add_fit_args(ap):
+    """How the calibration is fitted (shared with finalize.py, which renders nothing)."""
     ap.add_argument("--per-class-calibration", action=argparse.BooleanOptionalAction, default=True,
                     help="one calibration fit per class (default), or one for all (rwdet/calibrate.py)")
     ap.add_argument("--calibration-precision", type=float, default=CALIBRATION_PRECISION,
@@ -166,6 +171,12 @@ def add_calibration_args(ap):
     ap.add_argument("--calibration-confidence", type=confidence_level, default=CALIBRATION_CONFIDENCE,
                     help="with --calibration-precision: the lower bound of the kept boxes' precision at this "
                          "confidence must reach it, not the precision seen (0: the precision seen)")
+
+
+def fit_options(a):
+    """calibrate()'s fit options from the add_fit_args arguments."""
+    return {"per_class": a.per_class_calibration, "thresholds": THRESHOLDS,
+            "precision": a.calibration_precision or None, "confidence": a.calibration_confidence}
 
 
 def confidence_level(text):
@@ -595,10 +606,7 @@ def main():
     recalibrate_bn(ema.model, train, rng)
     calibration = None
     if calib_dirs:
-        _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES,
-                                   per_class=a.per_class_calibration, thresholds=THRESHOLDS,
-                                   precision=a.calibration_precision or None,
-                                   confidence=a.calibration_confidence)
+        _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES, **fit_options(a))
     written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES)
     if val is not None:
         history.append({"final_val": quick_eval(ema.model, val, nc)})
