@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include <roadwork/parse.h>
 
@@ -106,7 +107,10 @@ Options resolve_options(const Contract& contract, const std::vector<std::pair<st
   Options opts;
   std::vector<std::string> names;
   for (const auto& spec : contract.options()) names.push_back(spec.name);
+  // An option that is given but has a bad value is reported once, as bad, not also as missing.
+  std::set<std::string> given_names;
   for (const auto& [name, raw] : given) {
+    given_names.insert(name);
     const OptionSpec* spec = contract.find_option(name);
     if (!spec) {
       diags.add(raw.loc.line ? raw.loc : node_loc, node, name,
@@ -123,7 +127,7 @@ Options resolve_options(const Contract& contract, const std::vector<std::pair<st
     opts.set(name, std::move(v));
   }
   for (const auto& spec : contract.options()) {
-    if (opts.has(spec.name)) continue;
+    if (opts.has(spec.name) || given_names.count(spec.name)) continue;
     if (spec.required) {
       diags.add(node_loc, node, spec.name, "missing required option '" + spec.name + "' (" + option_type_name(spec.type) + "): " + spec.doc);
       continue;

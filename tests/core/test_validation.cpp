@@ -36,6 +36,14 @@ struct NeedsValue : Node {
   Status process(Context&) override { return Status::ok(); }
 };
 
+struct NeedsFile : Node {
+  static void contract(Contract& c) {
+    c.input("IN", "example.SCALAR");
+    c.option_path("model").mandatory().existing().describe("a model file");
+  }
+  Status process(Context&) override { return Status::ok(); }
+};
+
 class Validation : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -43,6 +51,7 @@ class Validation : public ::testing::Test {
     ASSERT_TRUE(registry.find("example.counter")) << "example plugin not on the plugin path";
     ASSERT_TRUE(registry.add_in_process(node_type<TextSink>("test.text_sink", kind::kOutput, "text")).is_ok());
     ASSERT_TRUE(registry.add_in_process(node_type<NeedsValue>("test.needs_value", kind::kOutput, "needs")).is_ok());
+    ASSERT_TRUE(registry.add_in_process(node_type<NeedsFile>("test.needs_file", kind::kOutput, "needs a file")).is_ok());
   }
   Diagnostics check(const std::string& text, std::vector<Override> overrides = {}) {
     Diagnostics d;
@@ -126,6 +135,20 @@ TEST_F(Validation, EveryProblemAtOnce) {
   EXPECT_TRUE(rwtest::has_diag(d, {"node 'n'", "missing required option 'label'"}, 16));
   EXPECT_TRUE(rwtest::has_diag(d, {"cycle:", "a", "b"}));
   for (const auto& item : d.items()) EXPECT_EQ(item.loc.file, "/tmp/v/graph.yaml") << item.to_string();
+}
+
+TEST_F(Validation, AMandatoryPathThatDoesNotExistIsOneProblemNotAlsoAMissingOption) {
+  Diagnostics d = check(
+      "nodes:\n"
+      "  - name: c\n"
+      "    type: example.counter\n"
+      "    outputs: {OUT: v}\n"
+      "  - name: m\n"
+      "    type: test.needs_file\n"
+      "    options: {model: absent.onnx}\n"
+      "    inputs: {IN: v}\n");
+  ASSERT_EQ(d.items().size(), 1u) << d.to_string();
+  EXPECT_TRUE(rwtest::has_diag(d, {"node 'm'", "'model'", "absent.onnx", "not found"}, 7)) << d.to_string();
 }
 
 TEST_F(Validation, PathOptionsResolveAgainstTheGraphFile) {
