@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -304,6 +305,110 @@ TEST(Layout, ConvertedUltralyticsExportDecodesLikeTheRawExport) {
     expect_same_candidates(a, b, 1e-3);
   }
 }
+
+// ----------------------------------------------------------------------------- bring your own YOLO
+// YOLOv8n- and YOLO11n-sized networks (tools/detector/rwdet/yolo_family.py, random weights with
+// unit-spread activations) exported as Ultralytics exports them and converted by the tool: through
+// the plugin, on a render and on a real photograph, the candidates and the final detections must
+// be PyTorch's. The reference comes from PyTorch on the plugin's own input blob.
+
+std::vector<float> read_floats(const std::string& path) {
+  const std::string bytes = read_all(path);
+  std::vector<float> v(bytes.size() / sizeof(float));
+  std::memcpy(v.data(), bytes.data(), v.size() * sizeof(float));
+  return v;
+}
+
+struct TorchReference {
+  yolo::Tensor tensor;  // [1, 4 + nc, N], owning its values
+  yolo::OutputLayout layout;
+};
+
+class ByoYolo : public ::testing::TestWithParam<std::string> {
+ protected:
+  // Exports the family once per test, with PyTorch's outputs for the blobs of `images`.
+  void export_with_references(const std::vector<cv::Mat>& images) {
+    dir_ = build_path("byo_" + GetParam());
+    ASSERT_EQ(std::system(("rm -rf " + dir_ + " && mkdir -p " + dir_).c_str()), 0);
+    std::string blobs;
+    for (std::size_t i = 0; i < images.size(); ++i) {
+      const auto l = yolo::make_letterbox(images[i].cols, images[i].rows, 640, 352, yolo::ResizeMode::kLetterbox);
+      const cv::Mat blob = yolo::make_input_blob(images[i], true, l);
+      const std::string path = dir_ + "/blob" + std::to_string(i) + ".f32";
+      std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(blob.ptr<float>()),
+                                                  static_cast<std::streamsize>(blob.total() * sizeof(float)));
+      blobs += " " + path;
+    }
+    const std::string cmd = "/usr/bin/python3 " + std::string(ROADWORK_SOURCE_DIR) + "/tools/detector/make_yolo_family.py --family " +
+                            GetParam() + " --scale n --out " + dir_ + " --reference" + blobs + " > " + dir_ + "/export.log 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd << "\n" << read_all(dir_ + "/export.log");
+  }
+  std::string exported() const { return dir_ + "/" + GetParam() + "n.onnx"; }
+  TorchReference reference(std::size_t i) const {
+    TorchReference r;
+    auto values = std::make_shared<std::vector<float>>(read_floats(dir_ + "/blob" + std::to_string(i) + ".f32.torch.f32"));
+    r.tensor.shape = {1, 8, static_cast<int>(values->size() / 8)};
+    r.tensor.data = values->data();
+    r.tensor.owner = values;
+    EXPECT_TRUE(yolo::detect_layout({r.tensor}, 640, 352, &r.layout).is_ok());
+    return r;
+  }
+  std::string dir_;
+};
+
+TEST_P(ByoYolo, ConvertedExportGivesPyTorchsBoxesThroughThePlugin) {
+  const std::vector<cv::Mat> images = {cv::imread(data_path("sim_frame.jpg")), cv::imread(data_path("real_cone.jpg"))};
+  ASSERT_FALSE(images[0].empty());
+  ASSERT_FALSE(images[1].empty());
+  export_with_references(images);
+  const std::string converted = convert_ultralytics(exported(), dir_ + "/converted.onnx");
+  const float thr = 0.5f;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    SCOPED_TRACE(i == 0 ? "render" : "real photograph");
+    Detector d;
+    yolo::DetectorConfig cfg = config_for(converted, thr);
+    cfg.image_width = cfg.image_height = 0;
+    ASSERT_TRUE(open_detector(d, cfg).is_ok());
+    EXPECT_EQ(d.layout().layout, yolo::Layout::kRawMaps);
+    const TorchReference ref = reference(i);
+    const auto want = yolo::decode({ref.tensor}, ref.layout, std::vector<float>(4, thr));
+    const auto got = candidates(d, images[i], thr);
+    ASSERT_GT(want.size(), 20u) << "the network should give many candidates above " << thr;
+    expect_same_candidates(want, got, 0.1);
+    // Whole detection lists: PyTorch's candidates through the plugin's NMS and letterbox, against the plugin.
+    const auto lb = d.letterbox_for(images[i].cols, images[i].rows);
+    Detections expected;
+    for (const auto& k : yolo::nms_per_class(want, cfg.nms_iou, cfg.max_detections)) {
+      Detection det;
+      det.class_id = d.class_map()[k.model_class];
+      det.score = k.score;
+      det.box = lb.to_source(k.box);
+      if (det.box.valid()) expected.items.push_back(det);
+    }
+    Detections out;
+    ASSERT_TRUE(d.detect_mat(images[i], &out).is_ok());
+    ASSERT_GT(out.items.size(), 3u);
+    expect_same_detections(expected, out, 0.1 * images[i].cols / 640.0);
+  }
+}
+
+TEST_P(ByoYolo, UnconvertedExportIsRefusedWithTheRealCause) {
+  export_with_references({test_picture()});
+  Detector d;
+  const Status s = open_detector(d, config_for(exported()));
+  ASSERT_FALSE(s.is_ok());
+  if (GetParam() == "yolo11") {
+    // The attention: refused before OpenCV could run it wrongly.
+    EXPECT_NE(s.message().find("would compute this graph wrongly"), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find("Mul '/model/b10/m/m.0/attn/Mul' after MatMul"), std::string::npos) << s.message();
+  } else {
+    EXPECT_NE(s.message().find("known OpenCV 4.6 limitation with the Ultralytics Detect-head decode"), std::string::npos)
+        << s.message();
+  }
+  EXPECT_NE(s.message().find("convert_ultralytics.py"), std::string::npos) << s.message();
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, ByoYolo, ::testing::Values("yolov8", "yolo11"));
 
 // The trained model in models/, shipped in all forms: whole detection lists must agree.
 TEST(ShippedModel, LoadsThroughThePluginWithMetadata) {

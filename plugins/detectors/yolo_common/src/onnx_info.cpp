@@ -74,6 +74,19 @@ bool for_each_field(std::string_view msg, F&& f) {
   return true;
 }
 
+bool parse_node(std::string_view msg, OnnxNode* node) {
+  // NodeProto { 1 input, 2 output, 3 name, 4 op_type, 7 domain }
+  return for_each_field(msg, [&](std::uint32_t n, int w, std::string_view p, std::uint64_t) {
+    if (w != 2) return true;
+    if (n == 1) node->inputs.emplace_back(p);
+    else if (n == 2) node->outputs.emplace_back(p);
+    else if (n == 3) node->name = std::string(p);
+    else if (n == 4) node->op_type = std::string(p);
+    else if (n == 7) node->domain = std::string(p);
+    return true;
+  });
+}
+
 bool parse_value_info(std::string_view msg, OnnxValueInfo* vi) {
   // ValueInfoProto { 1 name, 2 type: TypeProto { 1 tensor_type { 1 elem_type, 2 shape { 1 dim {
   //   1 dim_value, 2 dim_param } } } } }
@@ -139,12 +152,16 @@ Status parse_onnx_info(const std::string& bytes, OnnxInfo* info) {
   if (!ok) return Status::invalid("not a valid ONNX file (malformed or truncated protobuf)");
   if (info->ir_version <= 0 || !has_graph) return Status::invalid("not an ONNX model (no ir_version or no graph)");
 
-  std::set<std::string> initializers;
+  std::set<std::string>& initializers = info->initializers;
   std::vector<OnnxValueInfo> inputs;
   const bool graph_ok = for_each_field(graph, [&](std::uint32_t n, int w, std::string_view p, std::uint64_t) {
     if (w != 2) return true;
-    if (n == 1) ++info->node_count;
-    else if (n == 5) {
+    if (n == 1) {
+      ++info->node_count;
+      OnnxNode node;
+      if (!parse_node(p, &node)) return false;
+      info->nodes.push_back(std::move(node));
+    } else if (n == 5) {
       // TensorProto: name is field 8
       return for_each_field(p, [&](std::uint32_t n2, int w2, std::string_view p2, std::uint64_t) {
         if (n2 == 8 && w2 == 2) initializers.insert(std::string(p2));

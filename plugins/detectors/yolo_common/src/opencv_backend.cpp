@@ -2,6 +2,8 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include "roadwork_yolo/opencv46_checks.h"
+
 namespace roadwork::yolo {
 
 namespace {
@@ -18,6 +20,17 @@ Status OpenCvBackend::load(const std::string& path, int threads, ModelInfo* info
   if (!s) return s;
   info->metadata = onnx_.metadata;
   info->input_dims = onnx_.inputs.empty() ? std::vector<std::int64_t>{} : onnx_.inputs[0].dims;
+  // Refused before OpenCV sees them: graphs it cannot import at all, and graphs it imports but
+  // computes wrongly (measured: docs/detector.md, "What runs where").
+  const auto quant = quantized_ops(onnx_);
+  if (!quant.empty()) return Status::invalid(path + ": " + import_failure_hint(onnx_));
+  const auto wrong = wrongly_computed(onnx_);
+  if (!wrong.empty())
+    return Status::invalid(path + ": OpenCV " CV_VERSION " would compute this graph wrongly: it fuses " + wrong.front() +
+                           " into the MatMul and never applies it" +
+                           (wrong.size() > 1 ? " (" + std::to_string(wrong.size() - 1) + " more such)" : std::string()) +
+                           "; YOLO11's C2PSA attention has this -- convert the model with "
+                           "tools/detector/convert_ultralytics.py, which rewrites it into an equivalent graph and checks the result");
   if (threads > 0) cv::setNumThreads(threads);
   try {
     net_ = cv::dnn::readNetFromONNX(path);
@@ -26,8 +39,7 @@ Status OpenCvBackend::load(const std::string& path, int threads, ModelInfo* info
     out_names_ = net_.getUnconnectedOutLayersNames();
   } catch (const cv::Exception& e) {
     return Status::invalid(path + ": OpenCV " CV_VERSION " cannot import this ONNX graph (opset " +
-                           std::to_string(onnx_.opset) + "): " + short_cv_error(e) +
-                           " -- for an Ultralytics export, run tools/detector/convert_ultralytics.py first");
+                           std::to_string(onnx_.opset) + "): " + short_cv_error(e) + " -- " + import_failure_hint(onnx_));
   }
   if (net_.empty() || out_names_.empty()) return Status::invalid(path + ": OpenCV loaded an empty network");
   return Status::ok();

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,11 @@ struct OnnxValueInfo {
   std::vector<std::int64_t> dims;  // -1 where the dimension is symbolic or unknown
 };
 
+struct OnnxNode {
+  std::string name, op_type, domain;
+  std::vector<std::string> inputs, outputs;
+};
+
 struct OnnxInfo {
   std::int64_t ir_version = 0;
   std::string producer;
@@ -25,6 +31,8 @@ struct OnnxInfo {
   std::vector<OnnxValueInfo> inputs;   // graph inputs that are not initializers
   std::vector<OnnxValueInfo> outputs;
   std::map<std::string, std::string> metadata;
+  std::vector<OnnxNode> nodes;         // in graph order
+  std::set<std::string> initializers;  // names of the graph's initializers
 };
 
 // not_found: missing file; invalid: empty, truncated, not a protobuf ModelProto, or no graph.
