@@ -1,7 +1,10 @@
 #include "torch_backend.h"
 
 #include <ATen/Parallel.h>
+
+#include <algorithm>
 #include <fstream>
+#include <thread>
 
 namespace roadwork::yolo {
 
@@ -24,7 +27,10 @@ void add_output(const at::Tensor& t, std::vector<Tensor>* outputs) {
 
 Status TorchBackend::load(const std::string& path, int threads, ModelInfo* info) {
   if (!std::ifstream(path, std::ios::binary)) return Status::not_found("model file not found: " + path);
-  if (threads > 0) at::set_num_threads(threads);
+  // Debian's LibTorch 1.13 starts with one intra-op thread on these machines, where OpenCV DNN
+  // takes every core; 0 means one per core for both backends (measured: 2.2 times as fast for the
+  // embedded model, 7 times for a YOLO11m, docs/benchmarks.md).
+  at::set_num_threads(threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   std::unordered_map<std::string, std::string> extra{{"names", ""}, {"imgsz", ""}};
   try {
     module_ = torch::jit::load(path, torch::kCPU, extra);

@@ -39,7 +39,7 @@ void declare_options(Contract& c) {
   c.option_int("image_height", 940).at_least(0).describe("expected camera image height (px); 0 accepts any");
   c.option_string("on_bad_image", "error").one_of({"error", "skip"}).describe(
       "an image of the wrong size/encoding: fail the run, or log it and emit no boxes");
-  c.option_int("threads", 0).range(0, 64).describe("inference threads; 0: the backend's default");
+  c.option_int("threads", 0).range(0, 64).describe("inference threads; 0: one per core");
 }
 
 Status config_from_options(const Options& o, DetectorConfig* cfg) {

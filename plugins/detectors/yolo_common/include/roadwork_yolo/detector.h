@@ -51,7 +51,7 @@ struct DetectorConfig {
   int image_width = 1820;   // expected source size; 0 accepts any
   int image_height = 940;
   bool skip_bad_images = false;  // log and emit no boxes instead of failing the run
-  int threads = 0;               // 0: the backend's default
+  int threads = 0;               // 0: one per core
 };
 
 // Declares the options shared by both backends (documented in docs/detector.md).
