@@ -11,12 +11,14 @@ add_library(roadwork_core SHARED
   src/scheduler_realtime.cpp
   src/stats.cpp
   src/run_graph.cpp
+  src/search_path.cpp
   src/text.cpp)
 target_include_directories(roadwork_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(roadwork_core PUBLIC roadwork_sdk PRIVATE yaml-cpp nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
-target_compile_definitions(roadwork_core PRIVATE ROADWORK_PLUGIN_SUBDIR="roadwork/plugins")
+target_compile_definitions(roadwork_core PRIVATE ROADWORK_PLUGIN_SUBDIR="roadwork/plugins"
+  ROADWORK_SOURCE_GRAPHS_DIR="${PROJECT_SOURCE_DIR}/graphs")
 
 add_library(roadwork_testing SHARED src/testing.cpp)
 target_link_libraries(roadwork_testing PUBLIC roadwork_sdk roadwork_core)
@@ -29,6 +31,7 @@ add_executable(roadwork
   cli/cmd_run.cpp
   cli/cmd_validate.cpp
   cli/cmd_plugins.cpp
+  cli/cmd_graph.cpp
   cli/external.cpp)
 target_link_libraries(roadwork PRIVATE roadwork_core)
 

@@ -13,8 +13,6 @@
 
 namespace roadwork::cli {
 
-bool parse_set(const std::string& kv, std::vector<core::Override>* out);
-
 namespace {
 
 std::atomic<bool>* g_stop = nullptr;

@@ -17,6 +17,23 @@ void usage(FILE* f) {
 }
 }  // namespace
 
+// Nodes that can lose packets in --realtime mode: a note, not a problem (a detector that keeps
+// only the latest frame is meant to), so that a recorder that would drop is seen before a drive.
+void print_dropping_nodes(const core::BuiltGraph& g, FILE* f) {
+  std::vector<const core::BuiltNode*> dropping;
+  for (const auto& n : g.nodes) {
+    bool fed = false;
+    for (int s : n.input_stream) fed = fed || s >= 0;
+    if (fed && n.drop != DropPolicy::kBlock) dropping.push_back(&n);
+  }
+  if (dropping.empty()) return;
+  std::fprintf(f, "in --realtime mode, these nodes drop packets when their input queue is full "
+                  "(`queue: {drop: block}` on a node keeps every packet):\n");
+  for (const auto* n : dropping)
+    std::fprintf(f, "  %-28s %-26s %s, queue %d\n", n->name.c_str(), n->type->name.c_str(), drop_policy_name(n->drop),
+                 n->queue_size);
+}
+
 // Shared by run and validate: --set parsing. Returns false on a malformed argument.
 bool parse_set(const std::string& kv, std::vector<core::Override>* out) {
   const size_t eq = kv.find('=');
@@ -64,6 +81,7 @@ int cmd_validate(const Args& args) {
     return 2;
   }
   std::printf("%s: valid (%zu nodes, %zu streams)\n", graph.c_str(), lg.graph.nodes.size(), lg.graph.streams.size());
+  print_dropping_nodes(lg.graph, stdout);
   return 0;
 }
 

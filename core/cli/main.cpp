@@ -15,7 +15,8 @@ void usage(FILE* f) {
                "Commands:\n"
                "  run GRAPH       run a graph file (a simulated or recorded drive, or a live vehicle)\n"
                "  validate GRAPH  check a graph file and report every problem with file:line\n"
-               "  plugins [TYPE]  list the node types on the plugin path, or describe one\n");
+               "  plugins [TYPE]  list the node types on the plugin path, or describe one\n"
+               "  graph streams GRAPH  list a graph's streams: type, producer, consumers\n");
   const auto ext = roadwork::cli::external_commands();
   for (const auto& e : ext) std::fprintf(f, "  %-15s (roadwork-%s)\n", e.c_str(), e.c_str());
   std::fprintf(f,
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
   if (cmd == "run") return roadwork::cli::cmd_run(args);
   if (cmd == "validate") return roadwork::cli::cmd_validate(args);
   if (cmd == "plugins") return roadwork::cli::cmd_plugins(args);
+  if (cmd == "graph") return roadwork::cli::cmd_graph(args);
   for (const auto& e : roadwork::cli::external_commands())
     if (e == cmd) return roadwork::cli::run_external(cmd, args);
   std::fprintf(stderr, "roadwork: unknown command '%s'\n\n", cmd.c_str());

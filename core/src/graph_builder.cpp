@@ -1,5 +1,7 @@
 #include "roadwork_core/graph_builder.h"
 
+#include <roadwork/plugin.h>
+
 #include <algorithm>
 #include <functional>
 #include <map>
@@ -22,6 +24,8 @@ int BuiltGraph::find_node(const std::string& name) const {
 }
 
 namespace {
+
+constexpr int kOutputQueueSize = 64;
 
 bool types_fit(const std::string& produced, const std::string& expected) {
   return produced == expected || produced == kAnyType || expected == kAnyType;
@@ -101,6 +105,33 @@ BuiltGraph build_graph(const GraphSpec& spec, const Registry& registry, Diagnost
     SourceLoc loc;
   };
   std::vector<PendingInput> pending;
+  // Nodes of an unknown type still take part in the stream checks, so one typo in a type name
+  // hides nothing else: their outputs count as produced (type unknown, so no type check), their
+  // inputs must be produced by someone.
+  struct UntypedEnd {
+    std::string node;
+    SourceLoc loc;
+  };
+  std::map<int, UntypedEnd> untyped_producer;
+  std::vector<std::pair<UntypedEnd, std::pair<std::string, int>>> untyped_inputs;  // (node, (port, stream))
+  auto untyped_node = [&](const NodeSpec& ns) {
+    for (const auto& [port, b] : ns.outputs) {
+      const int s = stream_of(b.stream);
+      const bool taken = g.streams[s].producer.node >= 0 || untyped_producer.count(s);
+      if (taken) {
+        const std::string first = g.streams[s].producer.node >= 0 ? g.nodes[g.streams[s].producer.node].name
+                                                                 : untyped_producer[s].node;
+        diags.add(b.loc, ns.name, port,
+                  "stream '" + b.stream + "' already has a producer (" + first + " at " +
+                      (g.streams[s].producer.node >= 0 ? producer_loc[s] : untyped_producer[s].loc).to_string() +
+                      "); a stream has exactly one");
+        continue;
+      }
+      untyped_producer[s] = UntypedEnd{ns.name, b.loc};
+      producer_loc[s] = b.loc;
+    }
+    for (const auto& [port, b] : ns.inputs) untyped_inputs.push_back({UntypedEnd{ns.name, b.loc}, {port, stream_of(b.stream)}});
+  };
 
   for (const auto& ns : spec.nodes) {
     auto [it, fresh] = names.emplace(ns.name, ns.loc);
@@ -111,6 +142,7 @@ BuiltGraph build_graph(const GraphSpec& spec, const Registry& registry, Diagnost
       diags.add(ns.type_loc, ns.name, "type",
                 "unknown node type '" + ns.type + "'" + did_you_mean(ns.type, registry.type_names()) +
                     "; `roadwork plugins` lists the known types");
+    if (fresh && !type) untyped_node(ns);
     if (!fresh || !type) continue;
     const Contract& c = type->contract;
     BuiltNode bn;
@@ -121,8 +153,10 @@ BuiltGraph build_graph(const GraphSpec& spec, const Registry& registry, Diagnost
     bn.back_edge.assign(c.inputs().size(), false);
     bn.output_stream.assign(c.outputs().size(), -1);
     for (const auto& p : c.inputs()) bn.input_policy.push_back(p.policy);
-    bn.queue_size = ns.queue.size.value_or(c.queue_size());
-    bn.drop = ns.queue.drop.value_or(c.drop_policy());
+    // Output nodes that say nothing about their queue block rather than drop (contract.h).
+    const bool output_default = !c.queue_declared() && type->kind == kind::kOutput;
+    bn.queue_size = ns.queue.size.value_or(output_default ? kOutputQueueSize : c.queue_size());
+    bn.drop = ns.queue.drop.value_or(output_default ? DropPolicy::kBlock : c.drop_policy());
     const int node_idx = static_cast<int>(g.nodes.size());
 
     for (const auto& [port, b] : ns.inputs) {
@@ -153,11 +187,14 @@ BuiltGraph build_graph(const GraphSpec& spec, const Registry& registry, Diagnost
       const int pi = static_cast<int>(pit - ports.begin());
       const int s = stream_of(b.stream);
       auto& st = g.streams[s];
-      if (st.producer.node >= 0) {
+      if (st.producer.node >= 0 || untyped_producer.count(s)) {
+        const std::string first = st.producer.node >= 0
+                                      ? g.nodes[st.producer.node].name + "." +
+                                            g.nodes[st.producer.node].contract().outputs()[st.producer.port].name
+                                      : untyped_producer[s].node;
         diags.add(b.loc, ns.name, port,
-                  "stream '" + b.stream + "' already has a producer (" + g.nodes[st.producer.node].name + "." +
-                      g.nodes[st.producer.node].contract().outputs()[st.producer.port].name + " at " +
-                      producer_loc[s].to_string() + "); a stream has exactly one");
+                  "stream '" + b.stream + "' already has a producer (" + first + " at " + producer_loc[s].to_string() +
+                      "); a stream has exactly one");
         continue;
       }
       st.producer = StreamEnd{node_idx, pi};
@@ -177,12 +214,19 @@ BuiltGraph build_graph(const GraphSpec& spec, const Registry& registry, Diagnost
 
   // Stream-level checks need every producer known.
   std::vector<std::string> produced;
-  for (const auto& s : g.streams)
-    if (s.producer.node >= 0) produced.push_back(s.name);
+  for (size_t i = 0; i < g.streams.size(); ++i)
+    if (g.streams[i].producer.node >= 0 || untyped_producer.count(static_cast<int>(i))) produced.push_back(g.streams[i].name);
+  for (const auto& [who, binding] : untyped_inputs) {
+    const auto& st = g.streams[binding.second];
+    if (st.producer.node < 0 && !untyped_producer.count(binding.second))
+      diags.add(who.loc, who.node, binding.first,
+                "dangling input: no node produces stream '" + st.name + "'" + did_you_mean(st.name, produced));
+  }
   for (const auto& p : pending) {
     auto& st = g.streams[p.stream];
     const auto& node = g.nodes[p.node];
     const PortSpec& port = node.contract().inputs()[p.port];
+    if (untyped_producer.count(p.stream)) continue;  // its producer's type is unknown: reported above
     if (st.producer.node < 0) {
       diags.add(p.loc, node.name, port.name,
                 "dangling input: no node produces stream '" + st.name + "'" + did_you_mean(st.name, produced));

@@ -10,6 +10,7 @@
 
 #include <roadwork/parse.h>
 
+#include "roadwork_core/search_path.h"
 #include "roadwork_core/text.h"
 
 namespace roadwork::core {
@@ -393,9 +394,12 @@ class Expander {
                        const std::vector<std::pair<std::string, InputBinding>>& inputs,
                        const std::vector<std::pair<std::string, OutputBinding>>& outputs, const RawValue* options) {
     // Relative to the file that wrote the path (a $(parameter) may come from elsewhere).
-    const std::string file = absolute_path(sub_v.scalar, sub_v.base_dir.empty() ? parent_dir(scope.file) : sub_v.base_dir);
+    std::vector<std::string> looked;
+    const std::string file =
+        resolve_graph_path(sub_v.scalar, sub_v.base_dir.empty() ? parent_dir(scope.file) : sub_v.base_dir, &looked);
     if (!file_exists(file)) {
-      diags_.add(sub_v.loc, full_name, "subgraph", "subgraph file '" + sub_v.scalar + "' not found (looked for " + file + ")");
+      diags_.add(sub_v.loc, full_name, "subgraph",
+                 "subgraph file '" + sub_v.scalar + "' not found (looked for " + join(looked, ", ") + ")");
       return;
     }
     if (std::find(scope.include_stack.begin(), scope.include_stack.end(), file) != scope.include_stack.end() ||

@@ -6,6 +6,7 @@
 
 #include <roadwork/parse.h>
 
+#include "roadwork_core/search_path.h"
 #include "roadwork_core/text.h"
 
 namespace roadwork::core {
@@ -68,12 +69,18 @@ bool parse_option_value(const OptionSpec& spec, const RawValue& raw, OptionValue
       break;
     case OptionType::kPath:
       if (raw.kind != RawValue::Kind::kScalar) { *error = "expected a file path, got '" + shown + "'"; return false; }
-      v.s = raw.scalar.empty() ? std::string() : absolute_path(raw.scalar, raw.base_dir);
+    {
+      // A file the node reads may also come from the graph search path (search_path.h).
+      std::vector<std::string> looked;
+      v.s = raw.scalar.empty()   ? std::string()
+            : spec.must_exist    ? resolve_graph_path(raw.scalar, raw.base_dir, &looked)
+                                 : absolute_path(raw.scalar, raw.base_dir);
       if (v.s.empty() && (!spec.allow_empty_path || spec.required)) { *error = "a file path is required"; return false; }
       if (!v.s.empty() && spec.must_exist && !file_exists(v.s)) {
-        *error = "file '" + raw.scalar + "' not found (looked for " + v.s + ")";
+        *error = "file '" + raw.scalar + "' not found (looked for " + join(looked, ", ") + ")";
         return false;
       }
+    }
       break;
     case OptionType::kDoubles: {
       std::vector<RawValue> items = raw.kind == RawValue::Kind::kSequence ? raw.items : std::vector<RawValue>{raw};

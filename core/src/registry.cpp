@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <set>
 
+#include "roadwork_core/search_path.h"
 #include "roadwork_core/text.h"
 
 namespace roadwork::core {
@@ -67,6 +68,7 @@ std::vector<std::string> Registry::default_search_path() {
     for (const auto& p : split(env, ':'))
       if (!p.empty()) out.push_back(p);
   }
+  for (const auto& p : configured_plugin_dirs()) out.push_back(p);
   const std::string builtin = builtin_plugin_dir();
   if (!builtin.empty()) out.push_back(builtin);
   return out;

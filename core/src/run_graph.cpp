@@ -4,7 +4,8 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+
+#include <roadwork/output_file.h>
 
 namespace roadwork::core {
 
@@ -21,20 +22,6 @@ std::string default_out_dir(const std::string& graph_file) {
 }
 
 namespace {
-
-bool write_atomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return false;
-    out << content;
-    out.flush();
-    if (!out) return false;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  return !ec;
-}
 
 void print_progress(const Progress& p, bool tty) {
   const double fps = p.wall_s > 0 ? static_cast<double>(p.frames) / p.wall_s : 0.0;
@@ -71,8 +58,12 @@ RunOutcome run_graph(const RunRequest& req, const Registry& registry) {
   if (st.is_ok()) st = rt.run(req.mode);
   if (req.progress && tty) std::fprintf(stderr, "\n");
   out.stats = rt.stats(req.mode);
-  if (req.write_stats && !ro.out_dir.empty()) write_atomically(ro.out_dir + "/stats.json", out.stats.json());
+  if (req.write_stats && !ro.out_dir.empty()) {
+    const Status w = write_file_atomically(ro.out_dir + "/stats.json", out.stats.json());
+    if (!w.is_ok()) std::fprintf(stderr, "roadwork: warning: %s\n", w.message().c_str());
+  }
   if (req.print_stats) std::fprintf(stderr, "%s", out.stats.table().c_str());
+  for (const auto& w : out.stats.queue_warnings()) std::fprintf(stderr, "roadwork: warning: %s\n", w.c_str());
   for (const auto& s : req.collect) out.collected[s] = rt.collected(s);
   out.status = st;
   if (!st.is_ok()) out.exit_code = kExitRuntime;

@@ -141,6 +141,8 @@ Runtime::Runtime(BuiltGraph graph, RuntimeOptions options)
         n->sync_inputs.push_back(static_cast<int>(p));
     n->stats.name = n->spec->name;
     n->stats.type = n->spec->type->name;
+    n->stats.queue_size = n->spec->queue_size;
+    n->stats.drop_policy = drop_policy_name(n->spec->drop);
     n->ctx = std::make_unique<NodeContext>(this, static_cast<int>(i));
     n->octx = std::make_unique<NodeOpenContext>(this, static_cast<int>(i));
     impl_->nodes.push_back(std::move(n));
@@ -422,6 +424,7 @@ RunStats Runtime::stats(Mode mode) const {
     s.nodes.push_back(n->stats);
     std::lock_guard<std::mutex> lock(n->mu);
     s.nodes.back().drops += n->mailbox_drops;
+    s.nodes.back().queue_drops = n->mailbox_drops;
   }
   return s;
 }

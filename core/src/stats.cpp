@@ -42,6 +42,17 @@ void LatencyHistogram::merge(const LatencyHistogram& o) {
   max_ns_ = std::max(max_ns_, o.max_ns_);
 }
 
+std::vector<std::string> RunStats::queue_warnings() const {
+  std::vector<std::string> out;
+  for (const auto& n : nodes) {
+    if (n.queue_drops == 0) continue;
+    out.push_back("node '" + n.name + "' lost " + std::to_string(n.queue_drops) + " packet" +
+                  (n.queue_drops == 1 ? "" : "s") + " to its full input queue (" + std::to_string(n.queue_size) + ", " +
+                  n.drop_policy + "); `queue: {size: N, drop: block}` on the node in the graph file keeps every packet");
+  }
+  return out;
+}
+
 std::string RunStats::table() const {
   std::string out;
   char line[512];
@@ -77,6 +88,7 @@ std::string RunStats::json() const {
                           {"packets_in", n.packets_in},
                           {"packets_out", n.packets_out},
                           {"drops", n.drops},
+                          {"queue_drops", n.queue_drops},
                           {"mean_us", n.latency.mean_us()},
                           {"p99_us", n.latency.quantile_us(0.99)},
                           {"max_us", n.latency.max_us()}});

@@ -21,8 +21,8 @@ set(_test_plugins rwtest_wrong_abi rwtest_newer_api rwtest_no_entry rwtest_dup_a
 
 roadwork_add_test(core_tests LABEL core
   SOURCES test_graph_file.cpp test_validation.cpp test_scheduler.cpp test_registry.cpp test_harness.cpp
-          test_geometry.cpp test_cli.cpp test_parse.cpp
-  LIBRARIES roadwork_core roadwork_sdk_geo)
+          test_geometry.cpp test_cli.cpp test_parse.cpp test_sdk_output.cpp
+  LIBRARIES roadwork_core roadwork_sdk_geo roadwork_sdk_json)
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/plugins/examples/basic)
 add_dependencies(core_tests ${_test_plugins} roadwork roadwork_examples)
 

@@ -166,3 +166,69 @@ TEST(Cli, InterruptStopsCleanly) {
   const std::string values = rwtest::read_file(dir + "/out/values.txt");
   EXPECT_NE(values.find("# closed"), std::string::npos) << "sinks flush and close on Ctrl-C";
 }
+
+TEST(Cli, GraphStreamsListsTypeProducerAndConsumers) {
+  Result r = run("graph streams " + std::string(ROADWORK_SOURCE_DIR) + "/graphs/sim_oracle.yaml");
+  ASSERT_EQ(r.code, 0) << r.output;
+  // a stream inside a subgraph, with its producer's port and every consumer's policy
+  EXPECT_NE(r.output.find("matches             MATCHES          fusion/matcher.MATCHES      fusion/tracker.MATCHES (sync)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("detector.TRIGGER (sync), fusion/projector.OBJECTS (trigger)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("12 streams, 12 nodes"), std::string::npos) << r.output;
+  EXPECT_EQ(run("graph").code, 2);
+  EXPECT_EQ(run("graph edges x.yaml").code, 2);
+  const std::string dir = rwtest::temp_dir("cli-streams");
+  const std::string bad = rwtest::write_file(dir, "bad.yaml", "nodes:\n  - name: c\n    type: example.conter\n");
+  r = run("graph streams " + bad);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("unknown node type 'example.conter'"), std::string::npos) << r.output;
+}
+
+TEST(Cli, ValidateNotesTheNodesThatCanDropAndOutputsBlockByDefault) {
+  const std::string dir = rwtest::temp_dir("cli-drops");
+  Result r = run("validate " + counter_graph(dir, "  - name: s\n    type: example.scale\n    inputs: {IN: v}\n    outputs: {OUT: w}\n"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("these nodes drop packets when their input queue is full"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("example.scale              drop_oldest, queue 8"), std::string::npos) << r.output;
+  // example.record is an output node: it declares a blocking queue; nothing to note for it
+  EXPECT_EQ(r.output.find("  rec "), std::string::npos) << r.output;
+}
+
+TEST(Cli, ACopiedShippedGraphRunsUnchangedFromAnotherFolder) {
+  // graphs/sim_oracle.yaml names ../scenarios/..., subgraphs/...: resolved against the shipped
+  // graphs folder when nothing of that name lies beside the copy.
+  const std::string dir = rwtest::temp_dir("cli-copied-graph");
+  const std::string copy = rwtest::write_file(dir, "my_oracle.yaml",
+                                              rwtest::read_file(std::string(ROADWORK_SOURCE_DIR) + "/graphs/sim_oracle.yaml"));
+  Result r = run("validate " + copy);
+  EXPECT_EQ(r.code, 0) << r.output;
+  r = run("run " + copy + " --set render=false --set video= --out " + dir + "/out --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(rwtest::read_file(dir + "/out/roadworks.geojson").find("\"FeatureCollection\""), std::string::npos);
+  // A file beside the copy wins over the shipped one; a missing one names every place looked.
+  const std::string own = rwtest::write_file(dir, "own.yaml",
+                                             "nodes:\n  - name: rig\n    subgraph: subgraphs/nowhere.yaml\n");
+  r = run("validate " + own);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find(dir + "/subgraphs/nowhere.yaml, " + std::string(ROADWORK_SOURCE_DIR) + "/graphs/subgraphs/nowhere.yaml"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST(Cli, APluginPathFileAddsPluginFolders) {
+  const std::string dir = rwtest::temp_dir("cli-plugin-path");
+  const std::string plugins = std::string(ROADWORK_BINARY_DIR) + "/tests/plugins/newer_api";
+  rwtest::write_file(dir, "plugin-path", "# folders of my plugins\n" + plugins + "\n\n");
+  Result r = run("plugins --json");
+  EXPECT_EQ(r.output.find("newer_api"), std::string::npos) << "not on the default path";
+  const std::string cmd = "env ROADWORK_CONFIG_DIR=" + dir + " " + kRoadwork + " plugins --json 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  pclose(p);
+  EXPECT_NE(out.find(plugins), std::string::npos) << out;
+}

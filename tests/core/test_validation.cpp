@@ -137,6 +137,32 @@ TEST_F(Validation, EveryProblemAtOnce) {
   for (const auto& item : d.items()) EXPECT_EQ(item.loc.file, "/tmp/v/graph.yaml") << item.to_string();
 }
 
+TEST_F(Validation, ANodeOfUnknownTypeHidesNoStreamProblemAndCausesNoFalseOne) {
+  Diagnostics d = check(
+      "nodes:\n"
+      "  - name: c\n"                                  // 2
+      "    type: example.conter\n"                      // 3
+      "    inputs: {IN: nowhere}\n"                     // 4
+      "    outputs: {OUT: v}\n"                         // 5
+      "  - name: s\n"                                  // 6
+      "    type: example.scale\n"                       // 7
+      "    inputs: {IN: v, OFFSET: missing}\n"          // 8
+      "    outputs: {OUT: v}\n"                         // 9
+      "  - name: r\n"                                  // 10
+      "    type: example.recrod\n"                      // 11
+      "    inputs: {IN: absent}\n");                    // 12
+  EXPECT_TRUE(rwtest::has_diag(d, {"unknown node type 'example.conter'"}, 3)) << d.to_string();
+  EXPECT_TRUE(rwtest::has_diag(d, {"unknown node type 'example.recrod'"}, 11)) << d.to_string();
+  // the unknown-type nodes' own inputs, and a second producer of their output stream
+  EXPECT_TRUE(rwtest::has_diag(d, {"node 'c'", "'IN'", "dangling input", "'nowhere'"}, 4)) << d.to_string();
+  EXPECT_TRUE(rwtest::has_diag(d, {"node 'r'", "'IN'", "dangling input", "'absent'"}, 12)) << d.to_string();
+  EXPECT_TRUE(rwtest::has_diag(d, {"node 's'", "'OUT'", "stream 'v' already has a producer (c at"}, 9)) << d.to_string();
+  EXPECT_TRUE(rwtest::has_diag(d, {"node 's'", "'OFFSET'", "dangling input", "'missing'"}, 8)) << d.to_string();
+  // 'v' is produced (by c, of unknown type): s.IN is not dangling
+  EXPECT_FALSE(rwtest::has_diag(d, {"node 's'", "'IN'"}, 8)) << d.to_string();
+  EXPECT_EQ(d.items().size(), 6u) << d.to_string();
+}
+
 TEST_F(Validation, AMandatoryPathThatDoesNotExistIsOneProblemNotAlsoAMissingOption) {
   Diagnostics d = check(
       "nodes:\n"

@@ -1,6 +1,6 @@
 roadwork_add_test(outputs_tests LABEL pipeline
   SOURCES geojson_writer_test.cpp atomic_file_test.cpp summary_text_test.cpp annotated_video_test.cpp
-  LIBRARIES roadwork_geojson_writer roadwork_summary_text roadwork_annotate roadwork_output_common)
+  LIBRARIES roadwork_geojson_writer roadwork_summary_text roadwork_annotate)
 
 # The nodes as the runtime loads them, through the harness.
 roadwork_add_test(outputs_nodes_tests LABEL pipeline SOURCES output_nodes_test.cpp

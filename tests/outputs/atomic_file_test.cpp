@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
+#include <roadwork/output_file.h>
 #include "finished_roadworks_file.h"
 #include "test_dir.h"
 
 using outputs_test::slurp;
 using outputs_test::TempDir;
-using roadwork::outputs::write_file_atomically;
+using roadwork::write_file_atomically;
 
 TEST(AtomicFile, ReplacesTheFileAndLeavesNoTemporary) {
   TempDir dir;

@@ -107,6 +107,12 @@ TEST(MatcherNodes, PaperAndHungarianEmitOnePacketPerFrame) {
     ASSERT_EQ(out.size(), 2u) << type;  // an empty frame still gives a packet
     EXPECT_EQ(out[0]->items.size(), std::string(type) == "matcher.paper" ? 2u : 1u) << type;
     EXPECT_TRUE(out[1]->items.empty());
+    // The matched packets travel with the matches: a consumer needs MATCHES alone.
+    const roadwork::Match& m = out[0]->items[0];
+    ASSERT_NE(out[0]->contour_of(m), nullptr) << type;
+    EXPECT_EQ(out[0]->contour_of(m)->lidar_id, 3u) << type;
+    ASSERT_NE(out[0]->detection_of(m), nullptr) << type;
+    EXPECT_EQ(out[0]->detection_of(m)->class_id, roadwork::kPanelPassLeft) << type;
   }
 }
 

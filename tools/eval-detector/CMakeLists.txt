@@ -4,6 +4,6 @@ target_include_directories(roadwork_eval_detector_metrics PUBLIC ${CMAKE_CURRENT
 target_link_libraries(roadwork_eval_detector_metrics PUBLIC RoadworkSDK::sdk)
 
 add_executable(roadwork-eval-detector main.cpp)
-target_link_libraries(roadwork-eval-detector PRIVATE roadwork_eval_detector_metrics roadwork_output_common roadwork_testing RoadworkSDK::opencv
+target_link_libraries(roadwork-eval-detector PRIVATE roadwork_eval_detector_metrics roadwork_testing RoadworkSDK::opencv
   nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 install(TARGETS roadwork-eval-detector RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

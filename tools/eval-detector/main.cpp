@@ -18,10 +18,10 @@
 #include <opencv2/imgproc.hpp>
 #include <roadwork/geometry.h>
 #include <roadwork/opencv.h>
+#include <roadwork/output_file.h>
 #include <roadwork/parse.h>
 #include <roadwork/testing.h>
 
-#include "atomic_file.h"
 #include "detector_metrics.h"
 
 namespace fs = std::filesystem;
@@ -306,7 +306,7 @@ class Chart {
   bool write(const std::string& path) const {
     std::vector<unsigned char> png;
     if (!cv::imencode(".png", img_, png)) return false;
-    return outputs::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size())).is_ok();
+    return write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size())).is_ok();
   }
 
  private:
@@ -564,7 +564,7 @@ int main(int argc, char** argv) {
   }
   j["f1_confidence"] = {{"confidence", conf}, {"classes", curves}};
   const fs::path json_path = fs::path(out_dir) / "eval_detector.json";
-  if (const Status w = outputs::write_file_atomically(json_path.string(), j.dump(1) + "\n"); !w.is_ok()) {
+  if (const Status w = write_file_atomically(json_path.string(), j.dump(1) + "\n"); !w.is_ok()) {
     std::cerr << "eval-detector: cannot write " << json_path << ": " << w.message() << "\n";
     return 1;
   }

@@ -37,6 +37,9 @@ struct NodeStats {
   std::uint64_t packets_in = 0;   // packets delivered to the node's inputs
   std::uint64_t packets_out = 0;  // packets emitted
   std::uint64_t drops = 0;        // packets discarded: full queue or unmatched sync inputs
+  std::uint64_t queue_drops = 0;  // of those, discarded by a full queue (real-time mode)
+  int queue_size = 0;             // the node's queue as the graph set it
+  std::string drop_policy;
   LatencyHistogram latency;       // of process()
 };
 
@@ -49,6 +52,8 @@ struct RunStats {
 
   std::string table() const;  // human table
   std::string json() const;   // stats.json content
+  // One warning line per node that lost packets to a full queue, saying how to keep them.
+  std::vector<std::string> queue_warnings() const;
 };
 
 }  // namespace roadwork::core

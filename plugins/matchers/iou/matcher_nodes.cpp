@@ -16,7 +16,9 @@ namespace m = roadwork::matching;
 void common_contract(Contract& c, const char* default_iou_kind) {
   c.input<roadwork::Detections>("DETECTIONS").sync().describe("CNN boxes, stamped with the LiDAR time");
   c.input<roadwork::ContourBoxes>("CONTOURS").sync().describe("contour boxes, stamped with the LiDAR time");
-  c.output<roadwork::Matches>("MATCHES").describe("matched LiDAR objects, one packet per firing");
+  c.output<roadwork::Matches>("MATCHES").describe(
+      "matched LiDAR objects, one packet per firing, with the DETECTIONS and CONTOURS packets attached "
+      "(Matches::contour_of, detection_of)");
   c.option_double("iou_threshold", 0.5).range(0.0, 1.0).describe("a match needs IoU above this");
   c.option_string("iou_kind", default_iou_kind).one_of({"full", "width"}).describe(
       "full: box IoU (paper); width: horizontal extents only (Autoware's iou_x)");
@@ -51,6 +53,13 @@ Status read_inputs(Context& ctx, const roadwork::Detections** dets, const roadwo
   return Status::ok();
 }
 
+// Attaches the two packets the matches index into, so consumers need MATCHES alone.
+roadwork::Matches joined(Context& ctx, roadwork::Matches m) {
+  m.detections = ctx.share<roadwork::Detections>("DETECTIONS");
+  m.contours = ctx.share<roadwork::ContourBoxes>("CONTOURS");
+  return m;
+}
+
 class PaperMatcher : public roadwork::Node {
  public:
   static void contract(Contract& c) {
@@ -75,7 +84,7 @@ class PaperMatcher : public roadwork::Node {
     const roadwork::Detections* dets = nullptr;
     const roadwork::ContourBoxes* contours = nullptr;
     ROADWORK_RETURN_IF_ERROR(read_inputs(ctx, &dets, &contours));
-    ctx.emit("MATCHES", ctx.timestamp(), m::match_paper(*dets, *contours, params_));
+    ctx.emit("MATCHES", ctx.timestamp(), joined(ctx, m::match_paper(*dets, *contours, params_)));
     return Status::ok();
   }
 
@@ -91,7 +100,7 @@ class HungarianMatcher : public roadwork::Node {
     const roadwork::Detections* dets = nullptr;
     const roadwork::ContourBoxes* contours = nullptr;
     ROADWORK_RETURN_IF_ERROR(read_inputs(ctx, &dets, &contours));
-    ctx.emit("MATCHES", ctx.timestamp(), m::match_hungarian(*dets, *contours, params_));
+    ctx.emit("MATCHES", ctx.timestamp(), joined(ctx, m::match_hungarian(*dets, *contours, params_)));
     return Status::ok();
   }
 

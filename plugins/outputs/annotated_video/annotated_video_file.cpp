@@ -5,7 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "atomic_file.h"
+#include <roadwork/output_file.h>
 
 namespace roadwork::outputs {
 

@@ -2,7 +2,7 @@
 
 #include <utility>
 
-#include "atomic_file.h"
+#include <roadwork/output_file.h>
 
 namespace roadwork::outputs {
 

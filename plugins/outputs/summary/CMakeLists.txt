@@ -4,4 +4,4 @@ target_include_directories(roadwork_summary_text PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(roadwork_summary_text PUBLIC roadwork_sdk)
 
 roadwork_add_plugin(roadwork_output_summary SOURCES summary_node.cpp
-  LIBRARIES roadwork_summary_text roadwork_output_common)
+  LIBRARIES roadwork_summary_text)

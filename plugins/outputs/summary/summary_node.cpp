@@ -4,7 +4,7 @@
 
 #include <roadwork/plugin.h>
 
-#include "atomic_file.h"
+#include <roadwork/output_file.h>
 #include "summary_text.h"
 
 namespace {
@@ -68,7 +68,7 @@ class SummaryOutput : public roadwork::Node {
     out_.close();
     if (!out_) return Status::internal("write failed: " + part_path_);
     ctx.log(roadwork::LogLevel::kInfo, block.substr(0, block.find('\n')));
-    return roadwork::outputs::rename_durably(part_path_, path_);
+    return roadwork::rename_durably(part_path_, path_);
   }
 
  private:

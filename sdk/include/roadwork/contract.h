@@ -90,8 +90,15 @@ class Contract {
   // not paced by the scheduler in real-time mode and are not allowed in deterministic mode.
   Contract& source(bool live = false) { source_ = true; live_ = live; return *this; }
 
-  // Real-time queueing defaults; graph files may override them per node.
-  Contract& queue(int size, DropPolicy policy) { queue_size_ = size; drop_ = policy; return *this; }
+  // Real-time queueing defaults; graph files may override them per node. Without this call a
+  // node gets 8 packets with drop_oldest (the latest data wins), except an output node
+  // (kind::kOutput), which gets 64 with block: a recorder must not lose data silently.
+  Contract& queue(int size, DropPolicy policy) {
+    queue_size_ = size;
+    drop_ = policy;
+    queue_declared_ = true;
+    return *this;
+  }
 
   const std::vector<PortSpec>& inputs() const { return inputs_; }
   const std::vector<PortSpec>& outputs() const { return outputs_; }
@@ -100,6 +107,7 @@ class Contract {
   bool is_live() const { return live_; }
   int queue_size() const { return queue_size_; }
   DropPolicy drop_policy() const { return drop_; }
+  bool queue_declared() const { return queue_declared_; }
 
   const PortSpec* find_input(const std::string& n) const { return find(inputs_, n); }
   const PortSpec* find_output(const std::string& n) const { return find(outputs_, n); }
@@ -129,6 +137,7 @@ class Contract {
   bool live_ = false;
   int queue_size_ = 8;
   DropPolicy drop_ = DropPolicy::kDropOldest;
+  bool queue_declared_ = false;
 };
 
 }  // namespace roadwork

@@ -12,6 +12,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -206,10 +207,25 @@ struct Match {
   double iou = 0.0;
 };
 
+// The matches of one firing, with the two packets they index into, so that a consumer needs
+// MATCHES alone: `contour_of(m)` and `detection_of(m)` join them (shared, never copied).
 struct Matches {
   static constexpr const char* kType = "MATCHES";
   std::vector<Match> items;
   int unmatched_detections = 0;
+  std::shared_ptr<const Detections> detections;  // the DETECTIONS packet matched (may be null)
+  std::shared_ptr<const ContourBoxes> contours;  // the CONTOUR_BOXES packet matched (may be null)
+
+  // nullptr when the packet is not attached or the index is out of its range.
+  const ContourBox* contour_of(const Match& m) const {
+    if (!contours || m.box_index < 0 || m.box_index >= static_cast<int>(contours->boxes.size())) return nullptr;
+    return &contours->boxes[static_cast<std::size_t>(m.box_index)];
+  }
+  const Detection* detection_of(const Match& m) const {
+    if (!detections || m.detection_index < 0 || m.detection_index >= static_cast<int>(detections->items.size()))
+      return nullptr;
+    return &detections->items[static_cast<std::size_t>(m.detection_index)];
+  }
 };
 
 // Objects the tracker holds: detection counts per LiDAR id against the speed-adaptive threshold.
