@@ -114,17 +114,21 @@ BuiltGraph build_graph(const GraphSpec& spec, const Registry& registry, Diagnost
   };
   std::map<int, UntypedEnd> untyped_producer;
   std::vector<std::pair<UntypedEnd, std::pair<std::string, int>>> untyped_inputs;  // (node, (port, stream))
+  auto has_producer = [&](int s) { return g.streams[s].producer.node >= 0 || untyped_producer.count(s) > 0; };
+  auto second_producer = [&](const OutputBinding& b, const std::string& node, const std::string& port, int s) {
+    const auto& st = g.streams[s];
+    const std::string first = st.producer.node >= 0 ? g.nodes[st.producer.node].name + "." +
+                                                          g.nodes[st.producer.node].contract().outputs()[st.producer.port].name
+                                                    : untyped_producer[s].node;
+    diags.add(b.loc, node, port,
+              "stream '" + b.stream + "' already has a producer (" + first + " at " + producer_loc[s].to_string() +
+                  "); a stream has exactly one");
+  };
   auto untyped_node = [&](const NodeSpec& ns) {
     for (const auto& [port, b] : ns.outputs) {
       const int s = stream_of(b.stream);
-      const bool taken = g.streams[s].producer.node >= 0 || untyped_producer.count(s);
-      if (taken) {
-        const std::string first = g.streams[s].producer.node >= 0 ? g.nodes[g.streams[s].producer.node].name
-                                                                 : untyped_producer[s].node;
-        diags.add(b.loc, ns.name, port,
-                  "stream '" + b.stream + "' already has a producer (" + first + " at " +
-                      (g.streams[s].producer.node >= 0 ? producer_loc[s] : untyped_producer[s].loc).to_string() +
-                      "); a stream has exactly one");
+      if (has_producer(s)) {
+        second_producer(b, ns.name, port, s);
         continue;
       }
       untyped_producer[s] = UntypedEnd{ns.name, b.loc};
@@ -187,14 +191,8 @@ BuiltGraph build_graph(const GraphSpec& spec, const Registry& registry, Diagnost
       const int pi = static_cast<int>(pit - ports.begin());
       const int s = stream_of(b.stream);
       auto& st = g.streams[s];
-      if (st.producer.node >= 0 || untyped_producer.count(s)) {
-        const std::string first = st.producer.node >= 0
-                                      ? g.nodes[st.producer.node].name + "." +
-                                            g.nodes[st.producer.node].contract().outputs()[st.producer.port].name
-                                      : untyped_producer[s].node;
-        diags.add(b.loc, ns.name, port,
-                  "stream '" + b.stream + "' already has a producer (" + first + " at " + producer_loc[s].to_string() +
-                      "); a stream has exactly one");
+      if (has_producer(s)) {
+        second_producer(b, ns.name, port, s);
         continue;
       }
       st.producer = StreamEnd{node_idx, pi};
@@ -215,10 +213,10 @@ BuiltGraph build_graph(const GraphSpec& spec, const Registry& registry, Diagnost
   // Stream-level checks need every producer known.
   std::vector<std::string> produced;
   for (size_t i = 0; i < g.streams.size(); ++i)
-    if (g.streams[i].producer.node >= 0 || untyped_producer.count(static_cast<int>(i))) produced.push_back(g.streams[i].name);
+    if (has_producer(static_cast<int>(i))) produced.push_back(g.streams[i].name);
   for (const auto& [who, binding] : untyped_inputs) {
     const auto& st = g.streams[binding.second];
-    if (st.producer.node < 0 && !untyped_producer.count(binding.second))
+    if (!has_producer(binding.second))
       diags.add(who.loc, who.node, binding.first,
                 "dangling input: no node produces stream '" + st.name + "'" + did_you_mean(st.name, produced));
   }

@@ -3,8 +3,8 @@
 #include "acme_detections.h"
 
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
-
 
 namespace acme {
 
@@ -97,27 +97,23 @@ Status ScoreFilter::process(Context& ctx) {
 void DetectionCsvWriter::contract(Contract& c) {
   c.input<Detections>("IN");
   c.option_string("file", "detections.csv").describe("output file in the run's output folder");
-  c.queue(64, roadwork::DropPolicy::kBlock);
 }
 
 Status DetectionCsvWriter::open(OpenContext& ctx) {
-  const std::string path = ctx.output_path(ctx.options().get_string("file"));
-  out_.open(path);
-  if (!out_) return Status::not_found("cannot write " + path);
-  out_ << "t_s,class,score,x0,y0,x1,y1\n";
-  return Status::ok();
+  ROADWORK_RETURN_IF_ERROR(out_.open(ctx.output_path(ctx.options().get_string("file"))));
+  return out_.write_line("t_s,class,score,x0,y0,x1,y1");
 }
 
 Status DetectionCsvWriter::process(Context& ctx) {
-  for (const auto& d : ctx.get<Detections>("IN")->items)
-    out_ << roadwork::to_seconds(ctx.timestamp()) << ',' << d.label << ',' << d.score << ',' << d.box.x0 << ','
-         << d.box.y0 << ',' << d.box.x1 << ',' << d.box.y1 << '\n';
+  for (const auto& d : ctx.get<Detections>("IN")->items) {
+    std::ostringstream row;
+    row << roadwork::to_seconds(ctx.timestamp()) << ',' << d.label << ',' << d.score << ',' << d.box.x0 << ','
+        << d.box.y0 << ',' << d.box.x1 << ',' << d.box.y1;
+    ROADWORK_RETURN_IF_ERROR(out_.write_line(row.str()));
+  }
   return Status::ok();
 }
 
-Status DetectionCsvWriter::close(Context&) {
-  out_.flush();
-  return out_ ? Status::ok() : Status::internal("write failed");
-}
+Status DetectionCsvWriter::close(Context&) { return out_.close(); }
 
 }  // namespace acme

@@ -1,12 +1,12 @@
 // The nodes of the ACME plugin, declared for the plugin and its unit test.
 #pragma once
 
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include <roadwork/messages.h>
 #include <roadwork/node.h>
+#include <roadwork/output_file.h>
 
 namespace acme {
 
@@ -39,7 +39,8 @@ class ScoreFilter : public roadwork::Node {
   std::vector<double> min_score_;
 };
 
-// Writes detections as CSV into the run's output folder.
+// Writes detections as CSV into the run's output folder, line by line (a killed run keeps every
+// line written).
 class DetectionCsvWriter : public roadwork::Node {
  public:
   static void contract(roadwork::Contract& c);
@@ -48,7 +49,7 @@ class DetectionCsvWriter : public roadwork::Node {
   roadwork::Status close(roadwork::Context& ctx) override;
 
  private:
-  std::ofstream out_;
+  roadwork::LineFile out_;
 };
 
 }  // namespace acme

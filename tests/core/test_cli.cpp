@@ -232,3 +232,28 @@ TEST(Cli, APluginPathFileAddsPluginFolders) {
   pclose(p);
   EXPECT_NE(out.find(plugins), std::string::npos) << out;
 }
+
+TEST(Cli, ARealtimeRunWarnsWhereANodeLostPacketsToAFullQueue) {
+  const std::string dir = rwtest::temp_dir("cli-queue-warning");
+  const std::string file = rwtest::write_file(dir, "g.yaml",
+                                              "nodes:\n"
+                                              "  - name: c\n"
+                                              "    type: example.counter\n"
+                                              "    options: {count: 60, rate_hz: 1000}\n"
+                                              "    outputs: {OUT: v}\n"
+                                              "  - name: slow\n"
+                                              "    type: example.fault\n"
+                                              "    options: {at: 1000000, delay_ms: 5}\n"
+                                              "    queue: {size: 2, drop: drop_oldest}\n"
+                                              "    inputs: {IN: v}\n"
+                                              "    outputs: {OUT: w}\n"
+                                              "  - name: rec\n"
+                                              "    type: example.record\n"
+                                              "    inputs: {IN: w}\n");
+  Result r = run("run " + file + " --realtime --out " + dir + "/out");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: node 'slow' lost "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("to its full input queue (2, drop_oldest)"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("node 'rec' lost"), std::string::npos) << "the recorder blocks: " << r.output;
+  EXPECT_NE(rwtest::read_file(dir + "/out/stats.json").find("\"queue_drops\""), std::string::npos);
+}

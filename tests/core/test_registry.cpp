@@ -34,9 +34,9 @@ TEST(Registry, BuiltinFolderHoldsTheExamples) {
 TEST(Registry, WrongAbiIsRejected) {
   Registry r;
   r.load_path(plugin_dir("wrong_abi"));
-  const auto* c = rejected_with(r, "ABI version 42");
+  const auto* c = rejected_with(r, "ABI version " + std::to_string(ROADWORK_ABI_VERSION + 41));
   ASSERT_NE(c, nullptr);
-  EXPECT_NE(c->reason.find("needs exactly 1"), std::string::npos);
+  EXPECT_NE(c->reason.find("needs exactly " + std::to_string(ROADWORK_ABI_VERSION)), std::string::npos) << c->reason;
   EXPECT_TRUE(r.types().empty());
 }
 

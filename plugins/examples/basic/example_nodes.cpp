@@ -3,10 +3,12 @@
 //   example.scale    multiplies each value by `gain`, adds the latest OFFSET sample if wired
 //   example.sum      sync-joins two streams and adds them
 //   example.record   writes every value to a text file in the output folder, flushed at close
-//   example.fault    returns an error or throws on the n-th packet (failure-path tests)
+//   example.fault    returns an error or throws on the n-th packet, optionally slowly (failure-path tests)
+#include <chrono>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include <roadwork/plugin.h>
 
@@ -122,13 +124,16 @@ class Fault : public roadwork::Node {
     c.output<Scalar>("OUT").describe("IN passed through until the fault");
     c.option_int("at", 3).at_least(0).describe("index of the packet that fails");
     c.option_string("mode", "error").one_of({"error", "throw"}).describe("return an error or throw");
+    c.option_int("delay_ms", 0).range(0, 10000).describe("sleep this long in every call: a slow node (tests)");
   }
   Status open(OpenContext& ctx) override {
     at_ = ctx.options().get_int("at");
     mode_ = ctx.options().get_string("mode");
+    delay_ms_ = ctx.options().get_int("delay_ms");
     return Status::ok();
   }
   Status process(Context& ctx) override {
+    if (delay_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms_));
     if (seen_++ == at_) {
       if (mode_ == "throw") throw std::runtime_error("deliberate failure at packet " + std::to_string(at_));
       return Status::internal("deliberate failure at packet " + std::to_string(at_), "IN");
@@ -138,7 +143,7 @@ class Fault : public roadwork::Node {
   }
 
  private:
-  std::int64_t at_ = 0, seen_ = 0;
+  std::int64_t at_ = 0, seen_ = 0, delay_ms_ = 0;
   std::string mode_;
 };
 

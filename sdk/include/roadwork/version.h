@@ -8,7 +8,9 @@
 // helper). A library built against an older API loads into a newer runtime; a newer one does not.
 #pragma once
 
-#define ROADWORK_ABI_VERSION 1
-#define ROADWORK_API_VERSION 1
+// ABI 2: Contract records whether a node declared its queue; Matches carries the packets it joins.
+// API 2: roadwork/output_file.h, roadwork/json.h, Matches::contour_of / detection_of.
+#define ROADWORK_ABI_VERSION 2
+#define ROADWORK_API_VERSION 2
 
 #define ROADWORK_VERSION_STRING "0.1.0"
