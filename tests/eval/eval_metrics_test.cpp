@@ -204,3 +204,68 @@ TEST(EvalMetrics, ReadsWhatTheGeoJsonWriterWrites) {
   EXPECT_NEAR(ev.matched[0].errors[1], 0.4, 0.4e-3);
   EXPECT_NEAR(ev.matched[0].errors[2], 0.0, 2e-4);  // the file keeps 0.1 mm
 }
+
+// ----------------------------------------------------------------------------- outlines
+
+TEST(EvalOutline, AHullMissingOneLongSideCoversTheRestAndSaysWhere) {
+  // True site 40 m x 2 m at UTM magnitudes; the hull covers only the traffic-side half (1 m deep),
+  // so the far long side (40 m of the 84 m perimeter) and half of each 2 m end lie beyond 0.5 m.
+  const roadwork::Polyline truth = {at(0, 0), at(40, 0), at(40, 2), at(0, 2)};
+  const roadwork::Polyline hull = {at(0, 0), at(40, 0), at(40, 1), at(0, 1)};
+  const auto r = roadwork::eval::measure_outline(truth, hull, 0.5, 0.01);
+  EXPECT_NEAR(r.truth_length_m, 84.0, 1e-6);
+  EXPECT_NEAR(r.covered_length_m, 84.0 - 40.0 - 2 * 0.5, 0.05);
+  EXPECT_NEAR(r.coverage, 43.0 / 84.0, 1e-3);
+  ASSERT_FALSE(r.uncovered.empty());
+  // every uncovered piece lies beyond the tolerance, on the far side
+  for (const auto& [a, b] : r.uncovered) {
+    EXPECT_GT(a.y() - N0, 1.5 - 1e-6);
+    EXPECT_GT(b.y() - N0, 1.5 - 1e-6);
+  }
+  // the hull's boundary: its far side lies 1 m from the outline (less within 1 m of the ends,
+  // where the true ends are nearer), the rest on the outline
+  EXPECT_NEAR(r.hull_max_m, 1.0, 1e-6);
+  EXPECT_NEAR(r.hull_mean_m, (38.0 * 1.0 + 2 * 0.5) / 82.0, 1e-3);
+}
+
+TEST(EvalOutline, AHullAtTheOutlineOrAroundItCoversEverything) {
+  const roadwork::Polyline truth = {at(0, 0), at(10, 0), at(10, 3), at(0, 3)};
+  EXPECT_NEAR(roadwork::eval::measure_outline(truth, truth, 0.5).coverage, 1.0, 1e-9);
+  // a hull 0.4 m larger on every side: still within the tolerance, 0.4 m off at worst (corners 0.57)
+  const roadwork::Polyline grown = {at(-0.4, -0.4), at(10.4, -0.4), at(10.4, 3.4), at(-0.4, 3.4)};
+  const auto r = roadwork::eval::measure_outline(truth, grown, 0.5);
+  EXPECT_NEAR(r.coverage, 1.0, 1e-9);
+  EXPECT_NEAR(r.hull_max_m, std::sqrt(2 * 0.4 * 0.4), 1e-3);
+  EXPECT_EQ(roadwork::eval::measure_outline(truth, {}, 0.5).coverage, 0.0);
+  EXPECT_EQ(roadwork::eval::measure_outline({}, truth, 0.5).truth_length_m, 0.0);
+}
+
+TEST(EvalOutline, TheReportCarriesCoveragePerSiteAndOverall) {
+  roadwork::eval::TruthFile truth;
+  truth.utm_zone = "33N";
+  roadwork::eval::TruthSite t;
+  t.site_id = 1;
+  t.outline = {at(0, 0), at(40, 0), at(40, 2), at(0, 2)};
+  t.ref = {at(0, 0), at(40, 0), at(40, 2)};
+  truth.sites.push_back(t);
+  roadwork::eval::DetectedFile det;
+  det.utm_zone = "33N";
+  roadwork::eval::DetectedSite d;
+  d.roadwork_id = 7;
+  d.hull = {at(0, 0), at(40, 0), at(40, 1), at(0, 1)};
+  d.ref = t.ref;
+  det.sites.push_back(d);
+  const auto ev = roadwork::eval::evaluate(truth, det, 0.5);
+  ASSERT_EQ(ev.matched.size(), 1u);
+  ASSERT_TRUE(ev.outline_coverage.has_value());
+  EXPECT_NEAR(*ev.outline_coverage, 43.0 / 84.0, 2e-3);
+  const auto j = roadwork::eval::json_report(truth, det, ev);
+  EXPECT_NEAR(j["sites"][0]["outline"]["coverage"].get<double>(), 43.0 / 84.0, 2e-3);
+  EXPECT_NEAR(j["hull_to_truth_max_m"].get<double>(), 1.0, 1e-6);
+  EXPECT_EQ(j["outline_tolerance_m"].get<double>(), 0.5);
+  const std::string table = roadwork::eval::human_report(truth, det, ev);
+  EXPECT_NE(table.find("outline: 0.51"), std::string::npos) << table;
+  EXPECT_NE(table.find("of the true outlines within 0.50 m of the hulls"), std::string::npos) << table;
+  // a wider tolerance covers the far side too
+  EXPECT_NEAR(*roadwork::eval::evaluate(truth, det, 1.0).outline_coverage, 1.0, 1e-6);
+}

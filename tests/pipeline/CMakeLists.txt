@@ -20,7 +20,7 @@ add_dependencies(pipeline_nodes_test roadwork_projectors roadwork_matchers roadw
 
 # The fusion graphs on the simulator's scenario suite (oracle detector, rendering off).
 roadwork_add_test(pipeline_graph_test LABEL pipeline SOURCES graph_test.cpp
-  LIBRARIES nlohmann_json::nlohmann_json RoadworkSDK::geo TIMEOUT 600)
+  LIBRARIES nlohmann_json::nlohmann_json RoadworkSDK::geo roadwork_eval TIMEOUT 600)
 add_dependencies(pipeline_graph_test roadwork_projectors roadwork_matchers roadwork_trackers
   roadwork_aggregator_paper roadwork_aggregator_curve_aware roadwork_sim roadwork_detector_oracle
   roadwork_output_geojson roadwork_output_summary roadwork_output_annotated_video)

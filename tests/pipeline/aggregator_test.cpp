@@ -26,6 +26,14 @@ struct Run {
   std::vector<Roadwork> finished;   // everything finished so far
 };
 
+// The paper's outline rule, one point per later object (the tests of that rule use it; the
+// default keeps every point).
+agg::AggregatorParams last_points() {
+  agg::AggregatorParams p;
+  p.later_points = agg::LaterPoints::kLast;
+  return p;
+}
+
 class Driver {
  public:
   explicit Driver(std::unique_ptr<agg::GroupingRule> rule, agg::AggregatorParams p = agg::AggregatorParams())
@@ -175,7 +183,7 @@ TEST(Aggregator, NewFirstObjectKeepsItsFullContourAndTheOldFirstIsTrimmed) {
   SyntheticDrive d;
   d.add(panel(7, 110, -3, 50.0));
   d.add(panel(6, 100, -3, 10.0));
-  Driver drv = Driver::paper();
+  Driver drv = Driver::paper(last_points());
   drv.drive(d, 80.0);
   ASSERT_EQ(drv.run.active.sites.size(), 1u);
   const auto& before = drv.run.active.sites[0].objects;
@@ -393,7 +401,7 @@ TEST(Aggregator, RepeatedObservationsAverageOutContourNoise) {
 TEST(Aggregator, LengthAndDepthFollowTheOutline) {
   SyntheticDrive d;
   for (int i = 0; i < 3; ++i) d.add(panel(1 + i, 100.0 + 10.0 * i, -3));
-  Driver drv = Driver::paper();
+  Driver drv = Driver::paper(last_points());
   drv.drive(d, 300.0);
   ASSERT_EQ(drv.run.finished.size(), 1u);
   const Roadwork& r = drv.run.finished[0];
@@ -412,7 +420,7 @@ TEST(Aggregator, LengthAndDepthFollowTheOutline) {
 TEST(Aggregator, GhostsContinueASiteOutOfViewAndAreNeverMeasured) {
   SyntheticDrive d;
   for (int i = 0; i < 5; ++i) d.add(panel(1 + i, 100.0 + 10.0 * i, -3));
-  Driver drv = Driver::paper();
+  Driver drv = Driver::paper(last_points());
   drv.drive(d, 130.0);
   ASSERT_EQ(drv.run.active.sites.size(), 1u);
   for (const auto& o : drv.run.active.sites[0].objects) EXPECT_FALSE(o.ghost);
@@ -536,4 +544,19 @@ TEST(Aggregator, InABendThePaperRuleMergesAcrossTheRoadTheCurveAwareRuleDoesNot)
     EXPECT_EQ(drv.run.finished.size(), 2u);
     for (const auto& r : drv.run.finished) EXPECT_FALSE(mixes_sides(r));
   }
+}
+
+// The default outline keeps every averaged point of every object: both ends of a board that the
+// paper's rule would reduce to its last point.
+TEST(Aggregator, ByDefaultEveryObjectKeepsAllItsPoints) {
+  SyntheticDrive d;
+  for (int i = 0; i < 3; ++i) d.add(panel(1 + i, 100.0 + 10.0 * i, -3));
+  Driver drv = Driver::paper();
+  drv.drive(d, 300.0);
+  ASSERT_EQ(drv.run.finished.size(), 1u);
+  const Roadwork& r = drv.run.finished[0];
+  ASSERT_EQ(r.objects.size(), 3u);
+  for (const auto& o : r.objects) EXPECT_EQ(o.points_world.size(), 2u);
+  EXPECT_EQ(r.outline_world.size(), 6u);
+  EXPECT_NEAR(r.depth_m, 0.3, 1e-3);  // measured against the axis from the first to the farthest point
 }

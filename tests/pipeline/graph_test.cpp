@@ -21,6 +21,8 @@
 #include <roadwork/messages.h>
 #include <roadwork/testing.h>
 
+#include "eval_outline.h"
+
 using roadwork::Roadwork;
 using roadwork::Roadworks;
 using roadwork::Vec2;
@@ -93,6 +95,7 @@ struct Score {
   int fragments = 0;    // unmatched roadworks lying on a true site: a part the rules left apart
   int false_sites = 0;  // unmatched roadworks anywhere else
   std::vector<PointError> errors;
+  std::vector<std::pair<std::string, double>> coverage;  // per found site: outline share within 0.5 m
 };
 
 bool on_site(const Roadwork& r, const TrueSite& t) {
@@ -130,6 +133,7 @@ Score score(const std::string& scenario, const Drive& d) {
     s.errors.push_back({scenario, t.name, "start", (r.start_world - t.start).norm()});
     s.errors.push_back({scenario, t.name, "end", (r.end_world - t.end).norm()});
     s.errors.push_back({scenario, t.name, "far_corner", (r.far_corner_world - t.far).norm()});
+    s.coverage.emplace_back(t.name, roadwork::eval::measure_outline(t.hull, r.hull_world, 0.5).coverage);
   }
   for (size_t i = 0; i < d.finished.size(); ++i) {
     if (used[i]) continue;
@@ -160,6 +164,8 @@ TEST_P(GraphSuiteGroup, EverySiteFoundAndLocalizedWithTheOracleDetector) {
     const Score s = score(sc, drive(kCurveAware, sc));
     EXPECT_EQ(s.found, s.truth) << sc << ": a site was missed";
     EXPECT_EQ(s.false_sites, 0) << sc << ": roadworks away from every true site";
+    for (const auto& [site, share] : s.coverage)
+      EXPECT_GE(share, 0.95) << sc << " " << site << ": share of the true outline within 0.5 m of the hull";
     double mean = 0.0, max = 0.0;
     for (const auto& e : s.errors) {
       mean += e.error / static_cast<double>(s.errors.size());
@@ -222,6 +228,22 @@ TEST(GraphSuite, HardCasesAtOtherSpeedsAreFoundWholeAndLocalized) {
     EXPECT_EQ(s.false_sites, 0) << sc << " at " << kmh << " km/h";
     EXPECT_EQ(s.fragments, 0) << sc << " at " << kmh << " km/h";
     for (const auto& e : s.errors) EXPECT_LE(e.error, 0.5) << sc << " at " << kmh << " km/h: " << e.site << " " << e.point;
+  }
+}
+
+// Where a barrier row closes the lane, its kerb-side end is a corner of the site that an outline
+// of one point per later object (the paper's rule, `later_points: last`, and the former default
+// `extended`) leaves out; every point of every object keeps it, at the speeds of the study.
+TEST(GraphSuite, OutlinesKeepTheKerbSideEndOfABarrierRowAcrossTheLane) {
+  for (const std::string sc : {"urban_panels_barrier_end", "motorway_lane_closure"}) {
+    for (const char* kmh : {"30", "100"}) {
+      const Score s = score(sc, drive(kCurveAware, sc, {{"speed_kmh", kmh}}));
+      ASSERT_EQ(s.found, s.truth) << sc << " at " << kmh << " km/h";
+      for (const auto& [site, share] : s.coverage) EXPECT_GE(share, 0.95) << sc << " " << site << " at " << kmh << " km/h";
+    }
+    const Score paper = score(sc, drive(kCurveAware, sc, {{"fusion/aggregator.later_points", "last"}}));
+    ASSERT_EQ(paper.coverage.size(), 1u) << sc;
+    EXPECT_LT(paper.coverage[0].second, 0.8) << sc << ": the paper's rule should miss the row's far end";
   }
 }
 

@@ -23,6 +23,7 @@ const cv::Scalar kRoad(205, 205, 205);
 const cv::Scalar kTruth(200, 90, 20);       // blue
 const cv::Scalar kHull(40, 40, 220);        // red
 const cv::Scalar kRaw(0, 140, 255);         // orange
+const cv::Scalar kUncovered(200, 0, 200);    // magenta: true outline the hull misses
 const cv::Scalar kDistractor(120, 120, 120);
 const cv::Scalar kText(30, 30, 30);
 
@@ -138,9 +139,9 @@ void scale_bar(cv::Mat& img, const View& v) {
 }
 
 void legend(cv::Mat& img) {
-  const int x = kPanel - 196, y = kPanel - 92;
-  cv::rectangle(img, cv::Rect(x - 8, y - 16, 198, 100), cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::rectangle(img, cv::Rect(x - 8, y - 16, 198, 100), cv::Scalar(180, 180, 180), 1);
+  const int x = kPanel - 196, y = kPanel - 112;
+  cv::rectangle(img, cv::Rect(x - 8, y - 16, 198, 120), cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(img, cv::Rect(x - 8, y - 16, 198, 120), cv::Scalar(180, 180, 180), 1);
   cv::line(img, {x, y}, {x + 24, y}, kTruth, 2, cv::LINE_AA);
   text(img, "true outline", {x + 32, y + 4});
   cv::line(img, {x, y + 20}, {x + 24, y + 20}, kHull, 2, cv::LINE_AA);
@@ -150,6 +151,14 @@ void legend(cv::Mat& img) {
   cv::circle(img, {x + 6, y + 60}, 4, kTruth, cv::FILLED, cv::LINE_AA);
   cross(img, cv::Point2d(x + 18, y + 60), kHull, 4);
   text(img, "true / detected points", {x + 32, y + 64});
+  cv::line(img, {x, y + 80}, {x + 24, y + 80}, kUncovered, 4, cv::LINE_AA);
+  text(img, "outline not covered", {x + 32, y + 84});
+}
+
+// The parts of a true outline farther than the tolerance from its hull, drawn over it.
+void uncovered(cv::Mat& img, const OutlineResult& o, const View& v) {
+  for (const auto& [a, b] : o.uncovered)
+    cv::line(img, fixed_point(v.px(a)), fixed_point(v.px(b)), kUncovered, 4, cv::LINE_AA, kShift);
 }
 
 struct Panel {
@@ -185,7 +194,7 @@ bool write_map(const std::string& png_path, const TruthFile& truth, const Detect
       const auto& m = ev.matched[static_cast<size_t>(match_of_truth[t])];
       p.extent.add(detected.sites[m.detected].hull);
       p.title += ": #" + std::to_string(detected.sites[m.detected].roadwork_id) + ", mean " +
-                 fixed((m.errors[0] + m.errors[1] + m.errors[2]) / 3, 2) + " m";
+                 fixed((m.errors[0] + m.errors[1] + m.errors[2]) / 3, 2) + " m, outline " + fixed(m.outline.coverage, 2);
     } else {
       p.title += ": MISSED";
     }
@@ -222,6 +231,7 @@ bool write_map(const std::string& png_path, const TruthFile& truth, const Detect
         poly(img, d.raw, v, true, kRaw, 1);
         poly(img, d.hull, v, true, kHull, 2);
       }
+      for (const auto& m : ev.matched) uncovered(img, m.outline, v);
       if (!p.overview)
         for (size_t t = 0; t < truth.sites.size(); ++t) {
           const ReferencePoints* dref = nullptr;

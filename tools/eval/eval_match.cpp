@@ -46,7 +46,7 @@ double convex_overlap_area(const Polyline& a, const Polyline& b) {
   return geometry::area(geometry::convex_intersection(ha, hb));
 }
 
-Evaluation evaluate(const TruthFile& truth, const DetectedFile& detected) {
+Evaluation evaluate(const TruthFile& truth, const DetectedFile& detected, double outline_tolerance) {
   Evaluation ev;
   ev.sites_truth = truth.sites.size();
   ev.sites_detected = detected.sites.size();
@@ -86,6 +86,7 @@ Evaluation evaluate(const TruthFile& truth, const DetectedFile& detected) {
     const auto& tr = truth.sites[t].ref;
     const auto& dr = detected.sites[d].ref;
     r.errors = {(tr.start - dr.start).norm(), (tr.end - dr.end).norm(), (tr.far_corner - dr.far_corner).norm()};
+    r.outline = measure_outline(truth.sites[t].outline, detected.sites[d].hull, outline_tolerance);
     ev.matched.push_back(r);
   }
   std::sort(ev.matched.begin(), ev.matched.end(), [](const SiteResult& a, const SiteResult& b) { return a.truth < b.truth; });
@@ -109,6 +110,19 @@ Evaluation evaluate(const TruthFile& truth, const DetectedFile& detected) {
     }
   ev.overall = error_stats(all);
   for (size_t k = 0; k < 3; ++k) ev.by_point[k] = error_stats(per[k]);
+  ev.outline_tolerance_m = outline_tolerance;
+  double length = 0.0, covered = 0.0, hull_sum = 0.0;
+  for (const auto& m : ev.matched) {
+    length += m.outline.truth_length_m;
+    covered += m.outline.covered_length_m;
+    hull_sum += m.outline.hull_mean_m;
+    ev.outline_coverage_min = std::min(ev.outline_coverage_min.value_or(1.0), m.outline.coverage);
+    ev.hull_max_m = std::max(ev.hull_max_m.value_or(0.0), m.outline.hull_max_m);
+  }
+  if (!ev.matched.empty()) {
+    ev.outline_coverage = length > 0 ? covered / length : 0.0;
+    ev.hull_mean_m = hull_sum / static_cast<double>(ev.matched.size());
+  }
   if (ev.sites_truth > 0) ev.recall = static_cast<double>(ev.matched.size()) / static_cast<double>(ev.sites_truth);
   if (ev.sites_detected > 0)
     ev.precision = static_cast<double>(ev.matched.size()) / static_cast<double>(ev.sites_detected);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "eval_input.h"
+#include "eval_outline.h"
 
 namespace roadwork::eval {
 
@@ -18,6 +19,7 @@ struct SiteResult {
   double overlap_m2 = 0.0;
   double iou = 0.0;
   std::array<double, 3> errors{{0, 0, 0}};  // Euclidean error of start, end, far_corner (m)
+  OutlineResult outline;                      // the true outline against the detected hull
 };
 
 struct FalseSite {
@@ -46,6 +48,14 @@ struct Evaluation {
   size_t sites_detected = 0;
   std::optional<double> recall;     // none without true sites
   std::optional<double> precision;  // none without detections
+  // Outlines of the matched sites: the share of all their true outline length within the
+  // tolerance of its hull, the worst site's share, and the hull-to-outline distance (the mean of
+  // the sites' means, the largest of all); none without a matched site.
+  double outline_tolerance_m = 0.5;
+  std::optional<double> outline_coverage;
+  std::optional<double> outline_coverage_min;
+  std::optional<double> hull_mean_m;
+  std::optional<double> hull_max_m;
 };
 
 // Area shared by two convex polygons (any orientation; UTM-sized coordinates are fine).
@@ -53,6 +63,8 @@ double convex_overlap_area(const Polyline& a, const Polyline& b);
 
 // Each detection's hull is matched to at most one true site and vice versa, pairs that share
 // area taken in order of decreasing IoU (intersection over union of hull and true outline).
-Evaluation evaluate(const TruthFile& truth, const DetectedFile& detected);
+// `outline_tolerance`: how far (m) a point of a true outline may lie from the detected hull and
+// still count as covered.
+Evaluation evaluate(const TruthFile& truth, const DetectedFile& detected, double outline_tolerance = 0.5);
 
 }  // namespace roadwork::eval

@@ -42,14 +42,15 @@ std::string human_report(const TruthFile& truth, const DetectedFile& detected, c
   out += "detected: " + detected.path + " (" + std::to_string(detected.sites.size()) + " roadworks)\n\n";
   if (!ev.matched.empty()) {
     out += pad("site", 28) + pad("roadwork", 10) + pad("IoU", 7) + pad("start m", 9) + pad("end m", 9) + pad("far m", 9) +
-           pad("length m (true)", 18) + "depth m (true)\n";
+           pad("length m (true)", 18) + pad("depth m (true)", 16) + pad("outline", 9) + "hull m mean/max\n";
     for (const auto& m : ev.matched) {
       const auto& t = truth.sites[m.truth];
       const auto& d = detected.sites[m.detected];
       out += pad(site_label(t), 28) + pad("#" + std::to_string(d.roadwork_id), 10) + pad(fixed(m.iou, 2), 7) +
              pad(fixed(m.errors[0], 3), 9) + pad(fixed(m.errors[1], 3), 9) + pad(fixed(m.errors[2], 3), 9) +
-             pad(fixed(d.length_m, 1) + " (" + fixed(t.length_m, 1) + ")", 18) + fixed(d.depth_m, 1) + " (" +
-             fixed(t.depth_m, 1) + ")\n";
+             pad(fixed(d.length_m, 1) + " (" + fixed(t.length_m, 1) + ")", 18) +
+             pad(fixed(d.depth_m, 1) + " (" + fixed(t.depth_m, 1) + ")", 16) + pad(fixed(m.outline.coverage, 2), 9) +
+             fixed(m.outline.hull_mean_m, 2) + "/" + fixed(m.outline.hull_max_m, 2) + "\n";
     }
     out += "\n";
   }
@@ -69,6 +70,9 @@ std::string human_report(const TruthFile& truth, const DetectedFile& detected, c
     for (size_t k = 0; k < 3; ++k)
       out += "  " + pad(kReferenceNames[k], 11) + " mean " + fixed(ev.by_point[k].mean, 3) + " m, max " +
              fixed(ev.by_point[k].max, 3) + " m\n";
+    out += "outline: " + fixed(*ev.outline_coverage, 3) + " of the true outlines within " +
+           fixed(ev.outline_tolerance_m, 2) + " m of the hulls (worst site " + fixed(*ev.outline_coverage_min, 3) +
+           "); hull to true outline mean " + fixed(*ev.hull_mean_m, 3) + " m, max " + fixed(*ev.hull_max_m, 3) + " m\n";
   } else {
     out += "error: no matched site, no points\n";
   }
@@ -99,6 +103,11 @@ Json json_report(const TruthFile& truth, const DetectedFile& detected, const Eva
   Json by = Json::object();
   for (size_t k = 0; k < 3; ++k) by[kReferenceNames[k]] = stats_json(ev.by_point[k]);
   j["by_point"] = by;
+  j["outline_tolerance_m"] = ev.outline_tolerance_m;
+  j["outline_coverage"] = optional_number(ev.outline_coverage);
+  j["outline_coverage_min"] = optional_number(ev.outline_coverage_min);
+  j["hull_to_truth_mean_m"] = optional_number(ev.hull_mean_m);
+  j["hull_to_truth_max_m"] = optional_number(ev.hull_max_m);
 
   Json sites = Json::array();
   for (const auto& m : ev.matched) {
@@ -118,6 +127,11 @@ Json json_report(const TruthFile& truth, const DetectedFile& detected, const Eva
     s["max_error_m"] = std::max({m.errors[0], m.errors[1], m.errors[2]});
     s["length_m"] = {{"truth", t.length_m}, {"detected", d.length_m}};
     s["depth_m"] = {{"truth", t.depth_m}, {"detected", d.depth_m}};
+    s["outline"] = {{"coverage", m.outline.coverage},
+                    {"truth_length_m", m.outline.truth_length_m},
+                    {"covered_length_m", m.outline.covered_length_m},
+                    {"hull_to_truth_mean_m", m.outline.hull_mean_m},
+                    {"hull_to_truth_max_m", m.outline.hull_max_m}};
     sites.push_back(s);
   }
   j["sites"] = sites;

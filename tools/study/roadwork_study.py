@@ -5,12 +5,13 @@ Runs every scenario at each speed (LiDAR noise fixed at the reference value) and
 (speed fixed at the reference value), once per detector graph, evaluates each run with
 `roadwork eval --json` and writes into the output folder:
 
-  study.md            the paper-style table (mean +- SD, max, sites found, false sites) per
-                      detector and condition, and per scenario
+  study.md            the paper-style table (mean +- SD, max, sites found, false sites) and the
+                      outline coverage per detector and condition, and per scenario
   study.csv           the same, one row per detector/speed/noise
   study.json          everything, including each run's eval output
   error_vs_speed.png  mean (SD bars) and max error against speed, one line per detector
   error_vs_noise.png  the same against LiDAR noise
+  outline_vs_speed.png  outline coverage (all sites, worst site) against speed
   runs/<detector>/<scenario>/v<speed>_n<noise>/  each run's outputs, eval.json and map.png
 
 Example:
@@ -194,12 +195,19 @@ def summarize(runs, detector_order):
     for (det, speed, noise), rs in sorted(groups.items(), key=order):
         errors, truth, found, false, missed, failed = [], 0, 0, 0, [], []
         frames, wall = 0, 0.0
+        outline_len, covered_len, coverages, hull_max = 0.0, 0.0, [], []
         for r in rs:
             if r.eval is None:
                 failed.append(r.stem)
                 continue
             for s in r.eval["sites"]:
                 errors += [s["errors_m"]["start"], s["errors_m"]["end"], s["errors_m"]["far_corner"]]
+                o = s.get("outline")  # eval output of an older roadwork has none
+                if o:
+                    outline_len += o["truth_length_m"]
+                    covered_len += o["covered_length_m"]
+                    coverages.append((o["coverage"], "%s:%s" % (r.stem, s["name"] or s["site_id"])))
+                    hull_max.append(o["hull_to_truth_max_m"])
             truth += r.eval["sites_truth"]
             found += r.eval["sites_found"]
             false += r.eval["sites_false"]
@@ -213,7 +221,11 @@ def summarize(runs, detector_order):
                      "median_error_m": statistics.median(errors) if errors else None,
                      "quartiles_m": statistics.quantiles(errors, n=4)[::2] if len(errors) > 1 else None,
                      "max_error_m": st["max"], "sites_truth": truth, "sites_found": found, "sites_false": false,
-                     "missed": missed, "frames_per_s": frames / wall if wall > 0 else None})
+                     "missed": missed, "frames_per_s": frames / wall if wall > 0 else None,
+                     "outline_coverage": covered_len / outline_len if outline_len > 0 else None,
+                     "outline_coverage_min": min(coverages)[0] if coverages else None,
+                     "outline_worst_site": min(coverages)[1] if coverages else None,
+                     "hull_to_truth_max_m": max(hull_max) if hull_max else None})
     return rows
 
 
@@ -221,13 +233,19 @@ def write_table(rows, runs, out, args, elapsed):
     lines = ["# Accuracy study", "",
              "Start, end and far-corner errors pooled over the scenarios of each condition (`roadwork eval`).",
              "Speed sweep at %g cm LiDAR noise, noise sweep at %g km/h." % (args.reference_noise * 100, args.reference_speed),
-             "", "| detector | speed km/h | noise cm | points | mean ± SD (m) | median (m) | max (m) | sites found | false sites |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "Outline: the share of the matched sites' true outlines within the tolerance of their hulls",
+             "(all sites pooled by length, and the worst site), and the farthest a hull strays from its outline.",
+             "", "| detector | speed km/h | noise cm | points | mean ± SD (m) | median (m) | max (m) | sites found | false sites "
+             "| outline | worst site | hull max (m) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ms = "n/a" if r["mean_error_m"] is None else "%.3f ± %.3f" % (r["mean_error_m"], r["sd_error_m"])
-        lines.append("| %s | %g | %g | %d | %s | %s | %s | %d / %d | %d |" % (
+        worst = "n/a" if r["outline_coverage_min"] is None else "%.2f (%s)" % (r["outline_coverage_min"],
+                                                                               r["outline_worst_site"])
+        lines.append("| %s | %g | %g | %d | %s | %s | %s | %d / %d | %d | %s | %s | %s |" % (
             r["detector"], r["speed_kmh"], r["noise_m"] * 100, r["points"], ms, fmt(r["median_error_m"]),
-            fmt(r["max_error_m"]), r["sites_found"], r["sites_truth"], r["sites_false"]))
+            fmt(r["max_error_m"]), r["sites_found"], r["sites_truth"], r["sites_false"], fmt(r["outline_coverage"]),
+            worst, fmt(r["hull_to_truth_max_m"], 2)))
     failed = [r for r in runs if r.error]
     if any(r["missed"] for r in rows):
         lines += ["", "Missed sites:", ""]
@@ -235,16 +253,17 @@ def write_table(rows, runs, out, args, elapsed):
             if r["missed"]:
                 lines.append("- %s %g km/h %g cm: %s" % (r["detector"], r["speed_kmh"], r["noise_m"] * 100,
                                                          ", ".join(r["missed"])))
-    lines += ["", "## Per scenario", "", "| detector | scenario | speed km/h | noise cm | mean (m) | max (m) | found | false |",
-              "|---|---|---|---|---|---|---|---|"]
+    lines += ["", "## Per scenario", "",
+              "| detector | scenario | speed km/h | noise cm | mean (m) | max (m) | found | false | outline |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(runs, key=lambda r: (r.detector, r.stem, r.speed, r.noise)):
         if r.eval is None:
-            lines.append("| %s | %s | %g | %g | failed | | | |" % (r.detector, r.stem, r.speed, r.noise * 100))
+            lines.append("| %s | %s | %g | %g | failed | | | | |" % (r.detector, r.stem, r.speed, r.noise * 100))
             continue
         e = r.eval
-        lines.append("| %s | %s | %g | %g | %s | %s | %d / %d | %d |" % (
+        lines.append("| %s | %s | %g | %g | %s | %s | %d / %d | %d | %s |" % (
             r.detector, r.stem, r.speed, r.noise * 100, fmt(e["mean_error_m"]), fmt(e["max_error_m"]),
-            e["sites_found"], e["sites_truth"], e["sites_false"]))
+            e["sites_found"], e["sites_truth"], e["sites_false"], fmt(e.get("outline_coverage_min"), 2)))
     if failed:
         lines += ["", "## Failed runs", ""] + ["- %s: %s" % (r.dir, r.error) for r in failed]
     lines += ["", "%d runs in %.0f s." % (len(runs), elapsed), ""]
@@ -253,7 +272,8 @@ def write_table(rows, runs, out, args, elapsed):
     with open(os.path.join(out, "study.csv"), "w", newline="") as f:
         w = csv.writer(f)
         keys = ["detector", "speed_kmh", "noise_m", "points", "mean_error_m", "sd_error_m", "median_error_m",
-                "max_error_m", "sites_truth", "sites_found", "sites_false", "frames_per_s"]
+                "max_error_m", "sites_truth", "sites_found", "sites_false", "frames_per_s", "outline_coverage",
+                "outline_coverage_min", "hull_to_truth_max_m"]
         w.writerow(keys)
         for r in rows:
             w.writerow([r[k] for k in keys])
@@ -300,6 +320,27 @@ def plot(rows, out, args):
         fig.tight_layout()
         fig.savefig(os.path.join(out, name), dpi=110)
         plt.close(fig)
+
+    # Outline coverage against speed: pooled and the worst site, with the target.
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for det in dict.fromkeys(r["detector"] for r in rows):
+        pts = sorted((r["speed_kmh"], r) for r in rows if r["detector"] == det
+                     and abs(r["noise_m"] - args.reference_noise) < 1e-9 and r["outline_coverage"] is not None)
+        if not pts:
+            continue
+        line, = ax.plot([x for x, _ in pts], [r["outline_coverage"] for _, r in pts], marker="o", label="%s, all sites" % det)
+        ax.plot([x for x, _ in pts], [r["outline_coverage_min"] for _, r in pts], marker="x", linestyle="--",
+                color=line.get_color(), label="%s, worst site" % det)
+    ax.axhline(0.95, color="grey", linewidth=0.8, linestyle=":", label="target 0.95 per site")
+    ax.set_xlabel("speed (km/h)")
+    ax.set_ylabel("share of the true outline within tolerance")
+    ax.set_ylim(0, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("Outline coverage vs speed (LiDAR noise %g cm)" % (args.reference_noise * 100))
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "outline_vs_speed.png"), dpi=110)
+    plt.close(fig)
 
     one("speed_kmh", "noise_m", args.reference_noise, "speed (km/h)", 1.0, "error_vs_speed.png",
         "Start/end/far-corner error vs speed (LiDAR noise %g cm)" % (args.reference_noise * 100))

@@ -22,9 +22,9 @@ void aggregator_contract(Contract& c) {
   c.option_double("lateral_gap", 1.5).range(0.0, 50.0).describe("lateral gap allowed between objects of one site (m)");
   c.option_double("finish_distance", 50.0).range(0.0, 10000.0).describe(
       "a site is finished after this distance driven without detecting one of its objects (m)");
-  c.option_string("later_points", "extended").one_of({"last", "full", "extended"}).describe(
-      "outline points of objects after the first: last (paper), full, or extended (last point, "
-      "but every point of objects longer than extended_length: barrier rows)");
+  c.option_string("later_points", "full").one_of({"last", "full", "extended"}).describe(
+      "outline points of objects after the first: full (every averaged point), last (the paper's "
+      "rule), or extended (last point, but every point of objects longer than extended_length)");
   c.option_double("extended_length", 3.0).range(0.0, 1000.0).describe(
       "objects longer than this (m) count as extended for later_points");
   c.option_double("point_merge_radius", 0.35).range(0.01, 5.0).describe(

@@ -28,16 +28,17 @@
 namespace roadwork::aggregation {
 
 // Outline points of a site's objects after the first: kLast their last point (the paper's rule),
-// kFull every averaged point, kExtended the last point of compact objects (boards, cones, single
-// barrier elements) and every point of extended ones: the ECU reports a barrier row as one long,
-// possibly curved object, which a single point would cut short.
+// kFull every averaged point (the default: a barrier row across the lane end keeps its kerb-side
+// end), kExtended the last point of compact objects (boards, cones, single barrier elements) and
+// every point of extended ones: the ECU reports a barrier row as one long, possibly curved
+// object, which a single point would cut short.
 enum class LaterPoints { kLast, kFull, kExtended };
 
 struct AggregatorParams {
   GapParams gaps;
   PointParams points;
   double finish_distance = 50.0;    // m driven without a detected site object
-  LaterPoints later_points = LaterPoints::kExtended;
+  LaterPoints later_points = LaterPoints::kFull;
   double extended_length = 3.0;     // m: objects longer than this count as extended
   double duplicate_radius = 0.3;    // m; a new id whose points lie on an object's points ...
   double duplicate_overlap = 0.5;   // ... in more than this share is that object again
