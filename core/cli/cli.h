@@ -26,6 +26,10 @@ bool wants_help(const Args& args);
 
 // --set NODE.OPTION=VALUE | PARAMETER=VALUE; false (with a message) on a malformed one.
 bool parse_set(const std::string& kv, std::vector<core::Override>* out);
+// GRAPH [--set K=V]... from args[first...] (run and validate's shape); false, with a message on
+// stderr, for an unknown option, a second graph file or none.
+bool parse_graph_args(const Args& args, size_t first, const char* command, std::string* graph,
+                      std::vector<core::Override>* sets);
 // The nodes that can drop packets in real-time mode, as a note after a valid graph.
 void print_dropping_nodes(const core::BuiltGraph& g, FILE* f);
 

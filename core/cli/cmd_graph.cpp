@@ -17,7 +17,7 @@ void usage(FILE* f) {
                "\n"
                "Lists every stream of the graph (subgraphs expanded): its message type, the node and port\n"
                "that produce it, and every consumer with its input policy. A node added to the graph\n"
-               "reads any of these streams by name, e.g. `inputs: {IN: fusion/matches}`.\n");
+               "reads any of these streams by name, e.g. `inputs: {MATCHES: matches}`.\n");
 }
 
 std::string end_name(const core::BuiltGraph& g, const core::StreamEnd& e, bool input) {
@@ -76,22 +76,7 @@ int cmd_graph(const Args& args) {
   }
   std::string file;
   std::vector<core::Override> sets;
-  for (size_t i = 1; i < args.size(); ++i) {
-    if (args[i] == "--set" && i + 1 < args.size()) {
-      if (!parse_set(args[++i], &sets)) return 2;
-    } else if (core::starts_with(args[i], "--set=")) {
-      if (!parse_set(args[i].substr(6), &sets)) return 2;
-    } else if (!args[i].empty() && args[i][0] == '-') {
-      std::fprintf(stderr, "roadwork graph streams: unknown option '%s'\n", args[i].c_str());
-      return 2;
-    } else if (file.empty()) {
-      file = args[i];
-    } else {
-      std::fprintf(stderr, "roadwork graph streams: one graph file at a time\n");
-      return 2;
-    }
-  }
-  if (file.empty()) {
+  if (!parse_graph_args(args, 1, "graph streams", &file, &sets)) {
     usage(stderr);
     return 2;
   }

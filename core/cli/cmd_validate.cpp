@@ -45,6 +45,27 @@ bool parse_set(const std::string& kv, std::vector<core::Override>* out) {
   return true;
 }
 
+bool parse_graph_args(const Args& args, size_t first, const char* command, std::string* graph,
+                      std::vector<core::Override>* sets) {
+  for (size_t i = first; i < args.size(); ++i) {
+    if (args[i] == "--set" && i + 1 < args.size()) {
+      if (!parse_set(args[++i], sets)) return false;
+    } else if (core::starts_with(args[i], "--set=")) {
+      if (!parse_set(args[i].substr(6), sets)) return false;
+    } else if (!args[i].empty() && args[i][0] == '-') {
+      std::fprintf(stderr, "roadwork %s: unknown option '%s'\n", command, args[i].c_str());
+      return false;
+    } else if (graph->empty()) {
+      *graph = args[i];
+    } else {
+      std::fprintf(stderr, "roadwork %s: one graph file at a time\n", command);
+      return false;
+    }
+  }
+  if (graph->empty()) std::fprintf(stderr, "roadwork %s: no graph file given\n", command);
+  return !graph->empty();
+}
+
 int cmd_validate(const Args& args) {
   if (wants_help(args)) {
     usage(stdout);
@@ -52,23 +73,7 @@ int cmd_validate(const Args& args) {
   }
   std::string graph;
   std::vector<core::Override> sets;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--set" && i + 1 < args.size()) {
-      if (!parse_set(args[++i], &sets)) return 2;
-    } else if (core::starts_with(args[i], "--set=")) {
-      if (!parse_set(args[i].substr(6), &sets)) return 2;
-    } else if (!args[i].empty() && args[i][0] == '-') {
-      std::fprintf(stderr, "roadwork validate: unknown option '%s'\n", args[i].c_str());
-      usage(stderr);
-      return 2;
-    } else if (graph.empty()) {
-      graph = args[i];
-    } else {
-      std::fprintf(stderr, "roadwork validate: one graph file at a time\n");
-      return 2;
-    }
-  }
-  if (graph.empty()) {
+  if (!parse_graph_args(args, 0, "validate", &graph, &sets)) {
     usage(stderr);
     return 2;
   }
