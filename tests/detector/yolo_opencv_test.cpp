@@ -2,6 +2,7 @@
 // layouts, the Ultralytics conversion, bad models and bad images, the node's firing behaviour.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -328,7 +329,10 @@ class ByoYolo : public ::testing::TestWithParam<std::string> {
  protected:
   // Exports the family once per test, with PyTorch's outputs for the blobs of `images`.
   void export_with_references(const std::vector<cv::Mat>& images) {
-    dir_ = build_path("byo_" + GetParam());
+    // One folder per test: CTest runs the cases of one family side by side.
+    std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::replace(test.begin(), test.end(), '/', '_');
+    dir_ = build_path("byo_" + GetParam() + "_" + test);
     ASSERT_EQ(std::system(("rm -rf " + dir_ + " && mkdir -p " + dir_).c_str()), 0);
     std::string blobs;
     for (std::size_t i = 0; i < images.size(); ++i) {
