@@ -1,0 +1,158 @@
+// Tracker + aggregator cost per frame on the recorded frames of real suite drives, not on a
+// synthetic site: each scenario runs once through graphs/sim_oracle.yaml (rendering off) with the
+// matcher's MATCHES, the projector's CONTOUR_BOXES and the odometry collected, then those frames
+// are replayed through the tracker and the aggregation engines, each frame timed on its own.
+// Printed per drive: frames, LiDAR objects per scan, mean, p50, p99 and max in microseconds.
+//
+//   build/bin/bench_fusion_replay [--repeat N] [scenarios/x.yaml ...]   (default: the suite, 3 replays)
+//
+// A drive is replayed --repeat times and the median of each figure over the replays is printed,
+// since single runs on a shared machine are noisy.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <roadwork/parse.h>
+#include <roadwork/testing.h>
+
+#include "object_tracker.h"
+#include "roadwork_aggregator.h"
+
+namespace {
+
+using namespace roadwork;
+
+struct Frame {
+  Timestamp t = 0;
+  std::shared_ptr<const ContourBoxes> contours;
+  std::shared_ptr<const Matches> matches;
+  std::shared_ptr<const Odometry> odom;  // latest at or before t (may be null)
+};
+
+struct Recording {
+  std::vector<Frame> frames;
+  std::shared_ptr<const GeoOrigin> origin;
+};
+
+// Runs the drive once and keeps what the tracker and the aggregator received.
+bool record(const std::string& scenario, Recording* rec, std::string* error) {
+  testing::GraphRunner g(std::string(ROADWORK_SOURCE_DIR) + "/graphs/sim_oracle.yaml");
+  g.set("scenario", scenario).set("render", "false").set("video", "\"\"");
+  g.collect("contours").collect("matches").collect("odom").collect("geo/origin");
+  const Status s = g.run();
+  if (!s.is_ok()) {
+    *error = g.errors();
+    return false;
+  }
+  std::map<Timestamp, std::shared_ptr<const Matches>> matches;
+  for (const auto& m : g.packets("matches")) matches[m.timestamp()] = m.share<Matches>();
+  const auto& odoms = g.packets("odom");
+  size_t oi = 0;
+  std::shared_ptr<const Odometry> odom;
+  for (const auto& c : g.packets("contours")) {
+    while (oi < odoms.size() && odoms[oi].timestamp() <= c.timestamp()) odom = odoms[oi++].share<Odometry>();
+    auto m = matches.find(c.timestamp());
+    if (m == matches.end()) continue;
+    rec->frames.push_back(Frame{c.timestamp(), c.share<ContourBoxes>(), m->second, odom});
+  }
+  if (!g.packets("geo/origin").empty()) rec->origin = g.packets("geo/origin").front().share<GeoOrigin>();
+  return true;
+}
+
+struct Figures {
+  double mean = 0, p50 = 0, p99 = 0, max = 0;
+};
+
+Figures replay(const Recording& rec) {
+  tracking::ObjectTracker tracker;
+  aggregation::RoadworkAggregator aggregator(aggregation::AggregatorParams{},
+                                             aggregation::make_paper_rule(aggregation::GapParams{}));
+  std::vector<double> us;
+  us.reserve(rec.frames.size());
+  for (const Frame& f : rec.frames) {
+    Roadworks active, finished;
+    const auto t0 = std::chrono::steady_clock::now();
+    const TrackedObjects tracked = tracker.update(f.t, *f.matches, *f.contours, f.odom ? f.odom->speed : 0.0);
+    aggregator.update(f.t, tracked, f.odom.get(), rec.origin.get(), &active, &finished);
+    const auto t1 = std::chrono::steady_clock::now();
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  Figures out;
+  if (us.empty()) return out;
+  for (double v : us) out.mean += v / static_cast<double>(us.size());
+  std::sort(us.begin(), us.end());
+  auto pct = [&](double q) { return us[std::min(us.size() - 1, static_cast<size_t>(q * us.size()))]; };
+  out.p50 = pct(0.50);
+  out.p99 = pct(0.99);
+  out.max = us.back();
+  return out;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+std::vector<std::string> suite() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(ROADWORK_SOURCE_DIR) + "/scenarios")) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".yaml" && name.find("long") == std::string::npos) out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeat = 3;
+  std::vector<std::string> scenarios;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--repeat" && i + 1 < argc) {
+      long long n = 0;
+      if (!parse_integer(argv[++i], &n) || n < 1 || n > 1000) {
+        std::fprintf(stderr, "bench_fusion_replay: --repeat expects a whole number 1..1000\n");
+        return 2;
+      }
+      repeat = static_cast<int>(n);
+    } else if (a == "-h" || a == "--help") {
+      std::printf("usage: bench_fusion_replay [--repeat N] [SCENARIO.yaml ...]\n");
+      return 0;
+    } else if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "bench_fusion_replay: unknown option '%s'\n", a.c_str());
+      return 2;
+    } else {
+      scenarios.push_back(std::filesystem::absolute(a).string());
+    }
+  }
+  if (scenarios.empty()) scenarios = suite();
+  std::printf("%-28s %7s %9s %9s %9s %9s %9s\n", "drive", "frames", "objects", "mean_us", "p50_us", "p99_us", "max_us");
+  int failed = 0;
+  for (const auto& sc : scenarios) {
+    Recording rec;
+    std::string error;
+    const std::string stem = std::filesystem::path(sc).stem().string();
+    if (!record(sc, &rec, &error)) {
+      std::fprintf(stderr, "%s: the drive failed: %s\n", stem.c_str(), error.c_str());
+      ++failed;
+      continue;
+    }
+    double objects = 0;
+    for (const auto& f : rec.frames) objects += static_cast<double>(f.contours->boxes.size()) / rec.frames.size();
+    std::vector<double> mean, p50, p99, max;
+    for (int r = 0; r < repeat; ++r) {
+      const Figures f = replay(rec);
+      mean.push_back(f.mean), p50.push_back(f.p50), p99.push_back(f.p99), max.push_back(f.max);
+    }
+    std::printf("%-28s %7zu %9.0f %9.1f %9.1f %9.1f %9.1f\n", stem.c_str(), rec.frames.size(), objects, median(mean),
+                median(p50), median(p99), median(max));
+    std::fflush(stdout);
+  }
+  return failed ? 1 : 0;
+}
