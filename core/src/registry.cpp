@@ -55,11 +55,8 @@ Status check_contract(const Contract& c) {
 }
 
 std::string Registry::builtin_plugin_dir() {
-  Dl_info info;
-  if (dladdr(reinterpret_cast<void*>(&Registry::builtin_plugin_dir), &info) && info.dli_fname) {
-    return (std::filesystem::path(info.dli_fname).parent_path() / ROADWORK_PLUGIN_SUBDIR).lexically_normal().string();
-  }
-  return {};
+  const std::string lib = runtime_library_dir();
+  return lib.empty() ? std::string() : (std::filesystem::path(lib) / ROADWORK_PLUGIN_SUBDIR).lexically_normal().string();
 }
 
 std::vector<std::string> Registry::default_search_path() {

@@ -19,15 +19,14 @@ std::string env(const char* name) {
   return v ? std::string(v) : std::string();
 }
 
-// The folder of libroadwork_core: bin/../lib in an install, build/lib in a build tree.
-std::string library_dir() {
+}  // namespace
+
+std::string runtime_library_dir() {
   Dl_info info;
-  if (dladdr(reinterpret_cast<void*>(&graph_search_path), &info) && info.dli_fname)
+  if (dladdr(reinterpret_cast<void*>(&runtime_library_dir), &info) && info.dli_fname)
     return fs::path(info.dli_fname).parent_path().string();
   return {};
 }
-
-}  // namespace
 
 std::string plugin_path_file() {
   if (const std::string d = env("ROADWORK_CONFIG_DIR"); !d.empty()) return (fs::path(d) / "plugin-path").string();
@@ -58,7 +57,7 @@ std::vector<std::string> graph_search_path() {
   for (const auto& p : split(env("ROADWORK_GRAPH_PATH"), ':'))
     if (!p.empty()) out.push_back(absolute_path(p, current_dir()));
   std::error_code ec;
-  const std::string lib = library_dir();
+  const std::string lib = runtime_library_dir();
   const fs::path installed = fs::path(lib) / ".." / "share" / "roadwork" / "graphs";
   if (!lib.empty() && fs::is_directory(installed, ec)) {
     out.push_back(installed.lexically_normal().string());

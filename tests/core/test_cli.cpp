@@ -19,9 +19,10 @@ struct Result {
   std::string output;  // stdout and stderr together
 };
 
-Result run(const std::string& args) {
+// `env`: VAR=value pairs for this run only.
+Result run(const std::string& args, const std::string& env = "") {
   Result r;
-  const std::string cmd = kRoadwork + " " + args + " 2>&1";
+  const std::string cmd = (env.empty() ? "" : "env " + env + " ") + kRoadwork + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
   std::array<char, 4096> buf;
@@ -222,14 +223,7 @@ TEST(Cli, APluginPathFileAddsPluginFolders) {
   rwtest::write_file(dir, "plugin-path", "# folders of my plugins\n" + plugins + "\n\n");
   Result r = run("plugins --json");
   EXPECT_EQ(r.output.find("newer_api"), std::string::npos) << "not on the default path";
-  const std::string cmd = "env ROADWORK_CONFIG_DIR=" + dir + " " + kRoadwork + " plugins --json 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  pclose(p);
+  const std::string out = run("plugins --json", "ROADWORK_CONFIG_DIR=" + dir).output;
   EXPECT_NE(out.find(plugins), std::string::npos) << out;
 }
 

@@ -19,6 +19,7 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rwdet.decode import UltralyticsDecoded  # noqa: E402
+from rwdet.export import RawMaps  # noqa: E402
 from rwdet.model import CLASS_NAMES  # noqa: E402
 from rwdet.onnx_utils import set_metadata  # noqa: E402
 from rwdet.yolo_family import SCALES, build, count_parameters  # noqa: E402
@@ -55,15 +56,6 @@ def export(family, scale, out_dir, input_hw=(352, 640), names=CLASS_NAMES, seed=
                                                              "imgsz": str(list(input_hw))})
         os.replace(paths["torchscript"] + ".tmp", paths["torchscript"])
     return paths, decoded
-
-
-class RawMaps(torch.nn.Module):
-    def __init__(self, net):
-        super().__init__()
-        self.net = net
-
-    def forward(self, x):
-        return tuple(self.net(x))
 
 
 def main():

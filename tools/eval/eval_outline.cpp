@@ -4,16 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include <roadwork/geometry.h>
+
 namespace roadwork::eval {
 
 namespace {
-
-double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
 
 Polyline shifted(const Polyline& ring, const Vec2& origin) {
   Polyline out;
@@ -38,23 +33,14 @@ void along_ring(const Polyline& ring, double step, F&& f) {
 
 double distance_to_ring(const Vec2& p, const Polyline& ring) {
   double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < ring.size(); ++i) best = std::min(best, distance_to_segment(p, ring[i], ring[(i + 1) % ring.size()]));
+  for (size_t i = 0; i < ring.size(); ++i)
+    best = std::min(best, geometry::point_segment_distance(p, ring[i], ring[(i + 1) % ring.size()]));
   return best;
 }
 
 double distance_to_convex(const Vec2& p, const Polyline& hull) {
   if (hull.empty()) return std::numeric_limits<double>::infinity();
-  if (hull.size() < 3) return distance_to_ring(p, hull);
-  // Inside when p lies on the same side of every edge (either orientation).
-  int pos = 0, neg = 0;
-  for (size_t i = 0; i < hull.size(); ++i) {
-    const Vec2 e = hull[(i + 1) % hull.size()] - hull[i];
-    const Vec2 w = p - hull[i];
-    const double cross = e.x() * w.y() - e.y() * w.x();
-    if (cross > 1e-12) ++pos;
-    else if (cross < -1e-12) ++neg;
-  }
-  if (pos == 0 || neg == 0) return 0.0;
+  if (hull.size() >= 3 && geometry::point_in_polygon(p, hull)) return 0.0;
   return distance_to_ring(p, hull);
 }
 

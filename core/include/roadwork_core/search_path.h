@@ -7,6 +7,10 @@
 
 namespace roadwork::core {
 
+// The folder of libroadwork_core: <prefix>/lib in an install, build/lib in a build tree. The
+// built-in plugin folder and the shipped graphs are found relative to it.
+std::string runtime_library_dir();
+
 // Folders listed in a plugin-path file, one per line ('#' starts a comment; a relative line is
 // relative to the file's folder): $ROADWORK_CONFIG_DIR/plugin-path, else
 // $XDG_CONFIG_HOME/roadwork/plugin-path, else ~/.config/roadwork/plugin-path. Empty if none.

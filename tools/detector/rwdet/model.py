@@ -22,14 +22,14 @@ ACT = "silu"  # what checkpoints without "act" hold (train.py trains leaky_relu)
 
 
 class Conv(nn.Module):
-    """Conv + BatchNorm + activation (SiLU until the model sets its own); BN is folded into the conv
-    before export."""
+    """Conv + BatchNorm + activation (SiLU until the model sets its own, or none with act=False);
+    BN is folded into the conv before export. `g`: groups (depthwise when g = c1 = c2)."""
 
-    def __init__(self, c1, c2, k=3, s=1):
+    def __init__(self, c1, c2, k=3, s=1, g=1, act=True):
         super().__init__()
-        self.conv = nn.Conv2d(c1, c2, k, s, k // 2, bias=False)
+        self.conv = nn.Conv2d(c1, c2, k, s, k // 2, groups=g, bias=False)
         self.bn = nn.BatchNorm2d(c2, eps=1e-3, momentum=0.03)
-        self.act = nn.SiLU()
+        self.act = nn.SiLU() if act else nn.Identity()
 
     def forward(self, x):
         return self.act(self.bn(self.conv(x)))
@@ -38,7 +38,7 @@ class Conv(nn.Module):
         w = self.conv.weight
         std = (self.bn.running_var + self.bn.eps).sqrt()
         fused = nn.Conv2d(self.conv.in_channels, self.conv.out_channels, self.conv.kernel_size,
-                          self.conv.stride, self.conv.padding, bias=True)
+                          self.conv.stride, self.conv.padding, groups=self.conv.groups, bias=True)
         fused.weight.data = w * (self.bn.weight / std).reshape(-1, 1, 1, 1)
         fused.bias.data = self.bn.bias - self.bn.running_mean * self.bn.weight / std
         self.conv = fused
@@ -178,10 +178,15 @@ class RoadworkYolo(nn.Module):
         return [h(f) for h, f in zip(self.heads, levels)]
 
     def fuse(self):
-        for m in self.modules():
-            if isinstance(m, Conv) and isinstance(m.bn, nn.BatchNorm2d):
-                m.fuse()
-        return self
+        return fuse_batch_norms(self)
+
+
+def fuse_batch_norms(net):
+    """Folds every Conv's batch norm into its convolution, as the export does; returns `net`."""
+    for m in net.modules():
+        if isinstance(m, Conv) and isinstance(m.bn, nn.BatchNorm2d):
+            m.fuse()
+    return net
 
 
 def count_parameters(model):

@@ -363,15 +363,13 @@ def run(model, feeds, outputs=None, keep_all=False):
             last_use[i] = k
     keep = set(wanted) | set(feeds)
     for k, n in enumerate(g.node):
+        missing = [i for i in n.input if i and i not in values]
+        if missing:
+            raise ValueError(f"node '{n.name}' ({n.op_type}): input '{missing[0]}' is not computed before it")
         args = [values[i] if i else None for i in n.input]
         while args and args[-1] is None:
             args.pop()
-        try:
-            outs = evaluate_node(n, op, args)
-        except UnsupportedOp:
-            raise
-        except KeyError as e:
-            raise ValueError(f"node '{n.name}' ({n.op_type}): input {e} is not computed before it") from None
+        outs = evaluate_node(n, op, args)
         for name, v in zip(n.output, outs):
             if name:
                 values[name] = v

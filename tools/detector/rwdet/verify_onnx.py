@@ -69,25 +69,21 @@ def image_inputs(paths, h, w):
 # ----------------------------------------------------------------------------- decoding
 
 def decode_maps(maps, input_hw):
-    """Raw head maps [1, 64 + nc, H/s, W/s] (any order) -> [4 + nc, N], finest level first."""
+    """Raw head maps [1, 64 + nc, H/s, W/s] (any order) -> [4 + nc, N], finest level first, through
+    the training code's reference decode (rwdet.decode.decode_maps)."""
+    import torch
+
+    from .decode import decode_maps as reference_decode
     h, w = input_hw
     maps = sorted(maps, key=lambda m: -m.shape[2] * m.shape[3])
-    boxes, scores = [], []
+    strides = []
     for m in maps:
-        m = np.asarray(m, np.float64)[0]
-        gh, gw = m.shape[1:]
-        s = h / gh
-        if s != w / gw:
+        if h % m.shape[2] or w % m.shape[3] or h // m.shape[2] != w // m.shape[3]:
             raise VerificationError(f"head map {list(m.shape)} is not on a stride grid of the {w}x{h} input")
-        logits = m[:4 * REG_MAX].reshape(4, REG_MAX, gh * gw)
-        p = np.exp(logits - logits.max(1, keepdims=True))
-        dist = (p / p.sum(1, keepdims=True) * np.arange(REG_MAX).reshape(1, -1, 1)).sum(1)  # l, t, r, b
-        gy, gx = np.meshgrid(np.arange(gh) + 0.5, np.arange(gw) + 0.5, indexing="ij")
-        ax, ay = gx.reshape(-1), gy.reshape(-1)
-        l, t, r, b = dist
-        boxes.append(np.stack([(ax + (r - l) / 2) * s, (ay + (b - t) / 2) * s, (l + r) * s, (t + b) * s]))
-        scores.append(1 / (1 + np.exp(-m[4 * REG_MAX:].reshape(m.shape[0] - 4 * REG_MAX, -1))))
-    return np.concatenate([np.concatenate(boxes, 1), np.concatenate(scores, 1)], 0)
+        strides.append(h // m.shape[2])
+    tensors = [torch.from_numpy(np.ascontiguousarray(m, np.float64)) for m in maps]
+    nc = maps[0].shape[1] - 4 * REG_MAX
+    return reference_decode(tensors, nc, strides)[0].numpy()
 
 
 def as_decoded(out, input_hw, nc):
@@ -176,7 +172,7 @@ def opencv_forward(model_bytes, x):
     return list(net.forward(net.getUnconnectedOutLayersNames()))
 
 
-def compare(ref, got, nc):
+def compare(ref, got):
     """Largest box (px) and score differences between two [4 + nc, N] arrays."""
     if ref.shape != got.shape:
         raise VerificationError(f"the reference decodes to {list(ref.shape)}, OpenCV to {list(got.shape)}")
@@ -194,7 +190,7 @@ def verify(converted, reference, inputs, input_hw, nc, box_tol=0.1, score_tol=1e
         except cv2.error as e:
             raise VerificationError(f"OpenCV {cv2.__version__} cannot run the converted graph: {str(e).strip()[-400:]}") from None
         ref = as_decoded(reference(x), input_hw, nc)
-        box, score = compare(ref, got, nc)
+        box, score = compare(ref, got)
         log(f"  {label}: boxes within {box:.2g} px, scores within {score:.2g} of {reference.name}")
         worst = (max(worst[0], box), max(worst[1], score))
         if box > box_tol or score > score_tol:

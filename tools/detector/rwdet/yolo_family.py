@@ -8,14 +8,17 @@ families without Ultralytics, which cannot be installed here.
 
 Weights are random: the tests compare one runtime with another, not detections with truth. Module
 and attribute names follow the descriptions (cv1, cv2, m, qkv, pe, proj, ffn, cv2/cv3 of the head),
-so a reader who knows the originals finds their way; the code is this project's own.
+so a reader who knows the originals finds their way; the code is this project's own. Conv and
+SPPF come from `model.py`, whose network is built from the same YOLOv8 blocks.
 """
 import math
 
 import torch
 import torch.nn as nn
 
-from .model import REG_MAX
+# Conv (batch norm, SiLU or none, groups) and SPPF are YOLOv8's blocks as the project's own
+# network already has them.
+from .model import REG_MAX, SPPF, Conv, fuse_batch_norms
 
 # scale -> (depth multiple, width multiple, max channels), per family.
 SCALES = {
@@ -26,28 +29,6 @@ SCALES = {
 
 def _divisible(x, d=8):
     return int(math.ceil(x / d) * d)
-
-
-class Conv(nn.Module):
-    """Convolution, batch norm and SiLU (or no activation); `fuse()` folds the norm away as the
-    export does."""
-
-    def __init__(self, c1, c2, k=1, s=1, g=1, act=True):
-        super().__init__()
-        self.conv = nn.Conv2d(c1, c2, k, s, k // 2, groups=g, bias=False)
-        self.bn = nn.BatchNorm2d(c2, eps=1e-3, momentum=0.03)
-        self.act = nn.SiLU() if act else nn.Identity()
-
-    def forward(self, x):
-        return self.act(self.bn(self.conv(x)))
-
-    def fuse(self):
-        std = (self.bn.running_var + self.bn.eps).sqrt()
-        fused = nn.Conv2d(self.conv.in_channels, self.conv.out_channels, self.conv.kernel_size, self.conv.stride,
-                          self.conv.padding, groups=self.conv.groups, bias=True)
-        fused.weight.data = self.conv.weight * (self.bn.weight / std).reshape(-1, 1, 1, 1)
-        fused.bias.data = self.bn.bias - self.bn.running_mean * self.bn.weight / std
-        self.conv, self.bn = fused, nn.Identity()
 
 
 def DWConv(c1, c2, k=1, s=1, act=True):
@@ -111,21 +92,6 @@ class C3k2(C2f):
 
     def _block(self, shortcut):
         return C3k(self.c, self.c, 2, shortcut) if self.c3k else Bottleneck(self.c, self.c, shortcut)
-
-
-class SPPF(nn.Module):
-    def __init__(self, c1, c2, k=5):
-        super().__init__()
-        c_ = c1 // 2
-        self.cv1 = Conv(c1, c_, 1)
-        self.cv2 = Conv(c_ * 4, c2, 1)
-        self.m = nn.MaxPool2d(k, 1, k // 2)
-
-    def forward(self, x):
-        y = [self.cv1(x)]
-        for _ in range(3):
-            y.append(self.m(y[-1]))
-        return self.cv2(torch.cat(y, 1))
 
 
 class Attention(nn.Module):
@@ -262,10 +228,7 @@ class YoloFamilyNet(nn.Module):
         return self.detect([o3, o4, o5])
 
     def fuse(self):
-        for m in self.modules():
-            if isinstance(m, Conv) and isinstance(m.bn, nn.BatchNorm2d):
-                m.fuse()
-        return self
+        return fuse_batch_norms(self)
 
 
 def build(family, scale="n", nc=4, seed=0, input_hw=(352, 640)):
