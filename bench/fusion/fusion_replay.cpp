@@ -2,7 +2,9 @@
 // synthetic site: each scenario runs once through graphs/sim_oracle.yaml (rendering off) with the
 // matcher's MATCHES, the projector's CONTOUR_BOXES and the odometry collected, then those frames
 // are replayed through the tracker and the aggregation engines, each frame timed on its own.
-// Printed per drive: frames, LiDAR objects per scan, mean, p50, p99 and max in microseconds.
+// Printed per drive: frames, LiDAR objects per scan, mean, p50, p99 and max in microseconds, and
+// the mean over the frames with an open site (site_us: what a long site costs per frame while it
+// grows; bench/fusion/scenarios/barrier_row_1km.yaml against barrier_row_100m.yaml).
 //
 //   build/bin/bench_fusion_replay [--repeat N] [scenarios/x.yaml ...]   (default: the suite, 3 replays)
 //
@@ -65,6 +67,8 @@ bool record(const std::string& scenario, Recording* rec, std::string* error) {
 
 struct Figures {
   double mean = 0, p50 = 0, p99 = 0, max = 0;
+  double site_mean = 0;  // over the frames that end with an open site
+  size_t site_frames = 0;
 };
 
 Figures replay(const Recording& rec) {
@@ -73,6 +77,7 @@ Figures replay(const Recording& rec) {
                                              aggregation::make_paper_rule(aggregation::GapParams{}));
   std::vector<double> us;
   us.reserve(rec.frames.size());
+  Figures out;
   for (const Frame& f : rec.frames) {
     Roadworks active, finished;
     const auto t0 = std::chrono::steady_clock::now();
@@ -80,8 +85,12 @@ Figures replay(const Recording& rec) {
     aggregator.update(f.t, tracked, f.odom.get(), rec.origin.get(), &active, &finished);
     const auto t1 = std::chrono::steady_clock::now();
     us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (!active.sites.empty()) {
+      out.site_mean += us.back();
+      ++out.site_frames;
+    }
   }
-  Figures out;
+  if (out.site_frames) out.site_mean /= static_cast<double>(out.site_frames);
   if (us.empty()) return out;
   for (double v : us) out.mean += v / static_cast<double>(us.size());
   std::sort(us.begin(), us.end());
@@ -132,7 +141,8 @@ int main(int argc, char** argv) {
     }
   }
   if (scenarios.empty()) scenarios = suite();
-  std::printf("%-28s %7s %9s %9s %9s %9s %9s\n", "drive", "frames", "objects", "mean_us", "p50_us", "p99_us", "max_us");
+  std::printf("%-28s %7s %9s %9s %9s %9s %9s %12s %9s\n", "drive", "frames", "objects", "mean_us", "p50_us", "p99_us",
+              "max_us", "site_frames", "site_us");
   int failed = 0;
   for (const auto& sc : scenarios) {
     Recording rec;
@@ -145,13 +155,16 @@ int main(int argc, char** argv) {
     }
     double objects = 0;
     for (const auto& f : rec.frames) objects += static_cast<double>(f.contours->boxes.size()) / rec.frames.size();
-    std::vector<double> mean, p50, p99, max;
+    std::vector<double> mean, p50, p99, max, site;
+    size_t site_frames = 0;
     for (int r = 0; r < repeat; ++r) {
       const Figures f = replay(rec);
       mean.push_back(f.mean), p50.push_back(f.p50), p99.push_back(f.p99), max.push_back(f.max);
+      site.push_back(f.site_mean);
+      site_frames = f.site_frames;
     }
-    std::printf("%-28s %7zu %9.0f %9.1f %9.1f %9.1f %9.1f\n", stem.c_str(), rec.frames.size(), objects, median(mean),
-                median(p50), median(p99), median(max));
+    std::printf("%-28s %7zu %9.0f %9.1f %9.1f %9.1f %9.1f %12zu %9.1f\n", stem.c_str(), rec.frames.size(), objects,
+                median(mean), median(p50), median(p99), median(max), site_frames, median(site));
     std::fflush(stdout);
   }
   return failed ? 1 : 0;

@@ -13,8 +13,6 @@ void ObjectPoints::add(const Polyline& contour) {
   ++observations_;
   latest_ = contour;
   dirty_ = true;
-  history_.push_back(contour);
-  while (static_cast<int>(history_.size()) > params_.window) history_.pop_front();
   const double r = params_.merge_radius, r2 = r * r;
   double x0 = contour[0].x(), x1 = x0, y0 = contour[0].y(), y1 = y0;
   for (const Vec2& p : contour) {
@@ -59,6 +57,176 @@ void ObjectPoints::add(const Polyline& contour) {
   for (size_t i = 0; i < contour.size(); ++i)
     if (point_state_[i] == 0) clusters_.push_back(Cluster{contour[i], 1.0, 1});
   enforce_bound();
+
+  history_.push_back(Frame{contour, {}});
+  while (static_cast<int>(history_.size()) > params_.window) {
+    if (compact_) release_slots(history_.front());
+    history_.pop_front();
+  }
+  if (!supported_compact()) {
+    compact_ = false;
+    slots_.clear();
+    free_slots_.clear();
+  } else if (compact_) {
+    match_slots(history_.back());
+  } else {
+    compact_ = true;
+    rebuild_slots();
+  }
+}
+
+bool ObjectPoints::supported_compact() const {
+  // The test points() makes: the supported averaged points (none yet counts as compact).
+  Polyline& supported = cache_;
+  cluster_points(&supported);
+  dirty_ = true;
+  const Box b = geometry::bounding_box(supported);
+  return std::hypot(b.width(), b.height()) <= params_.compact_extent;
+}
+
+void ObjectPoints::match_slots(Frame& f) {
+  // The frame's points against the slots near them, as the one-to-one matching of least total
+  // squared distance (a point left unmatched costs merge_radius²). Greedy nearest-pairs matching
+  // would do for separated points, but the two ends of a 0.3 m board under 10 cm noise often
+  // swap under it, and every swap pulls both slots toward the board's middle until they meet.
+  // The joint optimum swaps only when the noise reverses the ends' order along the board.
+  // A point no slot is left for starts its own: every point of a frame that becomes the
+  // template needs one.
+  const double r2 = params_.merge_radius * params_.merge_radius;
+  const size_t n = f.points.size();
+  f.slot.assign(n, -1);
+  candidates_.clear();
+  for (size_t j = 0; j < slots_.size(); ++j) {
+    if (slots_[j].frames == 0) continue;
+    const Vec2 m = slots_[j].mean();
+    for (const Vec2& p : f.points)
+      if ((p - m).squaredNorm() <= r2) {
+        candidates_.push_back(static_cast<int>(j));
+        break;
+      }
+  }
+  const size_t m = candidates_.size();
+  if (m > 0 && n <= kExactPoints) {
+    // Exact: the assignment problem with one "unmatched" column per point (cost merge_radius²),
+    // solved by the Hungarian method with potentials, O(n² (m + n)). A slot out of reach costs
+    // more than leaving the point unmatched, so it is never taken.
+    const size_t cols = m + n;
+    const double far = 4.0 * r2 + 1.0;
+    dist_.assign(n * cols, r2);
+    for (size_t k = 0; k < m; ++k) {
+      const Vec2 mean = slots_[candidates_[k]].mean();
+      for (size_t i = 0; i < n; ++i) {
+        const double d2 = (f.points[i] - mean).squaredNorm();
+        dist_[i * cols + k] = d2 <= r2 ? d2 : far;
+      }
+    }
+    assign_rows(n, cols);
+    for (size_t k = 0; k < m; ++k) {
+      const int row = row_of_col_[k + 1];
+      if (row > 0 && dist_[static_cast<size_t>(row - 1) * cols + k] <= r2) f.slot[row - 1] = candidates_[k];
+    }
+  } else if (m > 0) {
+    // Larger frames (rare for a compact object): nearest pairs first.
+    pairs_.clear();
+    for (int j : candidates_) {
+      const Vec2 mean = slots_[j].mean();
+      for (size_t i = 0; i < n; ++i) {
+        const double d2 = (f.points[i] - mean).squaredNorm();
+        if (d2 <= r2) pairs_.push_back(Pair{d2, static_cast<int>(i), j});
+      }
+    }
+    std::sort(pairs_.begin(), pairs_.end(), [](const Pair& a, const Pair& b) {
+      if (a.d2 != b.d2) return a.d2 < b.d2;
+      if (a.point != b.point) return a.point < b.point;
+      return a.cluster < b.cluster;
+    });
+    taken_.assign(slots_.size(), 0);
+    for (const Pair& pr : pairs_) {
+      if (f.slot[pr.point] >= 0 || taken_[pr.cluster]) continue;
+      f.slot[pr.point] = pr.cluster;
+      taken_[pr.cluster] = 1;
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    int& j = f.slot[i];
+    if (j < 0) {
+      if (!free_slots_.empty()) {
+        j = free_slots_.back();
+        free_slots_.pop_back();
+      } else {
+        j = static_cast<int>(slots_.size());
+        slots_.emplace_back();
+      }
+    }
+    slots_[j].sum += f.points[i];
+    ++slots_[j].frames;
+  }
+}
+
+void ObjectPoints::assign_rows(size_t n, size_t cols) {
+  // Minimum-cost assignment of every row of dist_ (n × cols, n <= cols) to its own column; the
+  // classic potentials formulation, 1-based with column 0 as the entry. row_of_col_[j] is the
+  // row (1-based, 0: none) that column j (1-based) went to.
+  const double inf = std::numeric_limits<double>::infinity();
+  pot_row_.assign(n + 1, 0.0);
+  pot_col_.assign(cols + 1, 0.0);
+  row_of_col_.assign(cols + 1, 0);
+  way_.assign(cols + 1, 0);
+  for (size_t i = 1; i <= n; ++i) {
+    row_of_col_[0] = static_cast<int>(i);
+    size_t j0 = 0;
+    min_.assign(cols + 1, inf);
+    used_.assign(cols + 1, 0);
+    do {
+      used_[j0] = 1;
+      const size_t i0 = static_cast<size_t>(row_of_col_[j0]);
+      double delta = inf;
+      size_t j1 = 0;
+      for (size_t j = 1; j <= cols; ++j) {
+        if (used_[j]) continue;
+        const double cur = dist_[(i0 - 1) * cols + (j - 1)] - pot_row_[i0] - pot_col_[j];
+        if (cur < min_[j]) {
+          min_[j] = cur;
+          way_[j] = static_cast<int>(j0);
+        }
+        if (min_[j] < delta) {
+          delta = min_[j];
+          j1 = j;
+        }
+      }
+      for (size_t j = 0; j <= cols; ++j) {
+        if (used_[j]) {
+          pot_row_[static_cast<size_t>(row_of_col_[j])] += delta;
+          pot_col_[j] -= delta;
+        } else {
+          min_[j] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (row_of_col_[j0] != 0);
+    do {
+      const size_t j1 = static_cast<size_t>(way_[j0]);
+      row_of_col_[j0] = row_of_col_[j1];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+}
+
+void ObjectPoints::release_slots(const Frame& f) {
+  for (size_t i = 0; i < f.slot.size(); ++i) {
+    Slot& s = slots_[f.slot[i]];
+    s.sum -= f.points[i];
+    if (--s.frames == 0) {
+      s.sum = Vec2(0, 0);
+      free_slots_.push_back(f.slot[i]);
+    }
+  }
+}
+
+void ObjectPoints::rebuild_slots() {
+  slots_.clear();
+  free_slots_.clear();
+  for (Frame& f : history_) match_slots(f);
 }
 
 void ObjectPoints::add_cluster(const Vec2& p, double weight, int hits) {
@@ -96,13 +264,17 @@ void ObjectPoints::enforce_bound() {
 
 void ObjectPoints::absorb(const ObjectPoints& other) {
   for (const Cluster& c : other.clusters_) add_cluster(c.mean, c.weight, c.hits);
-  std::deque<Polyline> merged(other.history_.begin(), other.history_.end());
+  std::deque<Frame> merged(other.history_.begin(), other.history_.end());
   merged.insert(merged.end(), history_.begin(), history_.end());
   while (static_cast<int>(merged.size()) > params_.window) merged.pop_front();
   history_ = std::move(merged);
   observations_ += other.observations_;
   if (latest_.empty()) latest_ = other.latest_;
   enforce_bound();
+  compact_ = supported_compact();
+  slots_.clear();
+  free_slots_.clear();
+  if (compact_) rebuild_slots();
   dirty_ = true;
 }
 
@@ -110,8 +282,7 @@ const Polyline& ObjectPoints::points() const {
   if (!dirty_) return cache_;
   dirty_ = false;
   cluster_points(&cache_);
-  const Box b = geometry::bounding_box(cache_);
-  if (!history_.empty() && std::hypot(b.width(), b.height()) <= params_.compact_extent) {
+  if (compact_ && !history_.empty()) {
     // A compact object (board, cone): its few points are the same physical points every frame,
     // and the recent frames average best point by point.
     Polyline t;
@@ -134,65 +305,15 @@ void ObjectPoints::cluster_points(Polyline* out) const {
 }
 
 void ObjectPoints::template_points(Polyline* out) const {
-  // The latest frame is the template; every kept observed point within merge_radius joins its
-  // nearest template point (one vote per frame: the mean of what joined), and a few passes let
-  // each point settle on the mean of the observations that belong to it. Warm-started from the
-  // previous estimate where that matches one to one.
+  // Every slot seen in enough frames of the window. Not only the latest frame's: a board seen
+  // edge-on as the car passes it shows one point, and its other end must not go with that.
   out->clear();
-  const Polyline& tmpl = history_.back();
-  const double r2 = params_.merge_radius * params_.merge_radius;
-  const int need = std::min(params_.min_support, static_cast<int>(history_.size()));
-  const size_t k = tmpl.size();
-  centre_.assign(tmpl.begin(), tmpl.end());
-  int passes = 4;
-  if (!previous_.empty()) {
-    bool all_warm = true;
-    for (size_t i = 0; i < k; ++i) {
-      double best = r2;
-      int near = -1;
-      for (size_t j = 0; j < previous_.size(); ++j) {
-        const double d2 = (previous_[j] - tmpl[i]).squaredNorm();
-        if (d2 <= best) { best = d2; near = static_cast<int>(j); }
-      }
-      bool mutual = near >= 0;
-      for (size_t i2 = 0; mutual && i2 < k; ++i2)
-        if (i2 != i && (previous_[near] - tmpl[i2]).squaredNorm() < best) mutual = false;
-      if (mutual) centre_[i] = previous_[near];
-      else all_warm = false;
-    }
-    if (all_warm) passes = 1;
-  }
-  sum_.resize(k);
-  obs_sum_.resize(k);
-  found_.resize(k);
-  in_obs_.resize(k);
-  for (int pass = 0; pass < passes; ++pass) {
-    std::fill(sum_.begin(), sum_.end(), Vec2(0, 0));
-    std::fill(found_.begin(), found_.end(), 0);
-    for (const Polyline& obs : history_) {
-      std::fill(obs_sum_.begin(), obs_sum_.end(), Vec2(0, 0));
-      std::fill(in_obs_.begin(), in_obs_.end(), 0);
-      for (const Vec2& p : obs) {
-        double best = r2;
-        int bi = -1;
-        for (size_t i = 0; i < k; ++i) {
-          const double d2 = (p - centre_[i]).squaredNorm();
-          if (d2 <= best) { best = d2; bi = static_cast<int>(i); }
-        }
-        if (bi >= 0) { obs_sum_[bi] += p; ++in_obs_[bi]; }
-      }
-      for (size_t i = 0; i < k; ++i)
-        if (in_obs_[i] > 0) {
-          sum_[i] += obs_sum_[i] / static_cast<double>(in_obs_[i]);
-          ++found_[i];
-        }
-    }
-    for (size_t i = 0; i < k; ++i)
-      if (found_[i] > 0) centre_[i] = sum_[i] / static_cast<double>(found_[i]);
-  }
-  for (size_t i = 0; i < k; ++i)
-    if (found_[i] >= need) out->push_back(centre_[i]);
-  previous_ = *out;
+  int best = 0;
+  for (const Slot& s : slots_) best = std::max(best, s.frames);
+  const int need = std::max(std::min(params_.min_support, static_cast<int>(history_.size())),
+                            static_cast<int>(std::ceil(0.25 * best)));
+  for (const Slot& s : slots_)
+    if (s.frames >= need) out->push_back(s.mean());
 }
 
 Vec2 ObjectPoints::centroid() const {

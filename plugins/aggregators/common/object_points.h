@@ -13,7 +13,11 @@
 //
 // A compact object (a board, a cone: all its points within `compact_extent`) shows the same few
 // physical points every frame; those are averaged point by point over its last `window` frames
-// instead, which keeps the two ends of a 0.3 m board apart under 10 cm noise.
+// instead, which keeps the two ends of a 0.3 m board apart under 10 cm noise. The latest frame
+// decides which points the object has (the template); each of its points is the mean of the
+// points matched to the same slot over the window. Matching is done once, when a frame arrives,
+// and a frame leaving the window takes its points out of the slot sums again, so a frame costs
+// the points it brings times the slots near them, never a rescan of the window.
 #pragma once
 
 #include <deque>
@@ -59,9 +63,25 @@ class ObjectPoints {
     int point;
     int cluster;
   };
+  // A point of a compact object: the sum and count of the points matched to it in the frames of
+  // the window (at most one per frame).
+  struct Slot {
+    Vec2 sum{0, 0};
+    int frames = 0;
+    Vec2 mean() const { return sum / static_cast<double>(frames); }
+  };
+  struct Frame {
+    Polyline points;
+    std::vector<int> slot;  // per point: its slot while the object is compact
+  };
   void add_cluster(const Vec2& p, double weight, int hits);
   void enforce_bound();
   void cluster_points(Polyline* out) const;
+  bool supported_compact() const;
+  void match_slots(Frame& f);
+  void assign_rows(size_t n, size_t cols);
+  void release_slots(const Frame& f);
+  void rebuild_slots();
   void template_points(Polyline* out) const;
 
   PointParams params_;
@@ -70,12 +90,17 @@ class ObjectPoints {
   int observations_ = 0;
   std::vector<Pair> pairs_;
   std::vector<char> point_state_, taken_;
-  std::deque<Polyline> history_;  // recent frames, for compact objects
+  std::deque<Frame> history_;  // the last `window` frames
+  std::vector<Slot> slots_;    // valid while compact_; a slot with frames == 0 is free
+  std::vector<int> free_slots_;
+  static constexpr size_t kExactPoints = 16;  // frames up to this size are matched exactly
+  // Scratch of match_slots and assign_rows.
+  std::vector<int> candidates_, row_of_col_, way_;
+  std::vector<double> dist_, pot_row_, pot_col_, min_;
+  std::vector<char> used_;
+  bool compact_ = false;       // the supported points fit within compact_extent
   mutable Polyline cache_;
   mutable bool dirty_ = true;
-  mutable Polyline previous_;  // last frame-by-frame estimate, to start the next one from
-  mutable Polyline centre_, sum_, obs_sum_;  // scratch
-  mutable std::vector<int> found_, in_obs_;
 };
 
 }  // namespace roadwork::aggregation
