@@ -25,15 +25,54 @@ void DrivenPath::add(const Pose2& pose) {
     const size_t drop = points_.size() / 4;  // amortised: erase in chunks
     points_.erase(points_.begin(), points_.begin() + static_cast<long>(drop));
     odo_.erase(odo_.begin(), odo_.begin() + static_cast<long>(drop));
+    chunk_boxes_.clear();
   }
 }
 
-Polyline DrivenPath::slice_from(double odometer_from) const {
+size_t DrivenPath::first_index_(double odometer_from) const {
   auto it = std::upper_bound(odo_.begin(), odo_.end(), odometer_from);
   size_t i = static_cast<size_t>(it - odo_.begin());
   if (i > 0) --i;
   if (points_.size() >= 2 && i + 2 > points_.size()) i = points_.size() - 2;
-  return Polyline(points_.begin() + static_cast<long>(i), points_.end());
+  return i;
+}
+
+bool DrivenPath::driving_frame(double odometer_from, const Polyline& pts, Vec2* point, Vec2* heading) const {
+  if (points_.size() < 2 || pts.empty()) return false;
+  Vec2 c(0, 0);
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  const size_t first = first_index_(odometer_from);
+  const size_t segments = points_.size() - 1;
+  // Chunk k holds segments [k kChunk, (k + 1) kChunk), i.e. points up to (k + 1) kChunk; it is
+  // closed once its last point is not the one that follows the vehicle.
+  const size_t closed = points_.size() >= 2 ? (points_.size() - 2) / kChunk : 0;
+  while (chunk_boxes_.size() < closed) {
+    const size_t a = chunk_boxes_.size() * kChunk;
+    chunk_boxes_.push_back(geometry::bounding_box(Polyline(points_.begin() + static_cast<long>(a),
+                                                           points_.begin() + static_cast<long>(a + kChunk + 1))));
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t k = first / kChunk; k * kChunk < segments; ++k) {
+    if (k < chunk_boxes_.size()) {
+      const Box& b = chunk_boxes_[k];
+      const double dx = std::max({b.x0 - c.x(), 0.0, c.x() - b.x1});
+      const double dy = std::max({b.y0 - c.y(), 0.0, c.y() - b.y1});
+      if (dx * dx + dy * dy >= best) continue;  // no segment in it can be strictly nearer
+    }
+    const size_t end = std::min(segments, (k + 1) * kChunk);
+    for (size_t i = std::max(first, k * kChunk); i < end; ++i) {
+      if ((points_[i + 1] - points_[i]).squaredNorm() <= 0) continue;
+      const Vec2 q = geometry::closest_point_on_segment(c, points_[i], points_[i + 1]);
+      const double d = (q - c).squaredNorm();
+      if (d < best) {
+        best = d;
+        *point = q;
+        *heading = (points_[i + 1] - points_[i]).normalized();
+      }
+    }
+  }
+  return std::isfinite(best);
 }
 
 void DrivenPath::prune_before(double odometer_value) {
@@ -44,6 +83,7 @@ void DrivenPath::prune_before(double odometer_value) {
   if (n < 64) return;  // amortised
   points_.erase(points_.begin(), points_.begin() + static_cast<long>(n));
   odo_.erase(odo_.begin(), odo_.begin() + static_cast<long>(n));
+  chunk_boxes_.clear();
 }
 
 RoadPoint RoadModel::locate(const Vec2& p) const {

@@ -23,8 +23,11 @@ class DrivenPath {
   // Trail points (oldest first) and their odometer readings. The last point is the latest pose.
   const Polyline& points() const { return points_; }
   const std::vector<double>& odometers() const { return odo_; }
-  // Trail points from the one at or just before `odometer_from` on (for a site's driving frame).
-  Polyline slice_from(double odometer_from) const;
+  // geometry::driving_frame on the trail from the point at or just before `odometer_from` on,
+  // with the same answer, but without copying the trail and visiting only the stretches of it
+  // (kChunk segments each, with their bounding boxes) that can hold the nearest segment: the
+  // cost of a site's frame stays flat as the site and its trail grow.
+  bool driving_frame(double odometer_from, const Polyline& pts, Vec2* point, Vec2* heading) const;
   // Drops trail points older than `odometer_value` (at least two points stay).
   void prune_before(double odometer_value);
 
@@ -36,6 +39,9 @@ class DrivenPath {
   Pose2 pose_;
   bool has_pose_ = false;
   double odometer_ = 0.0;
+  static constexpr size_t kChunk = 32;
+  mutable std::vector<Box> chunk_boxes_;  // boxes of the closed chunks (points fixed), from the front
+  size_t first_index_(double odometer_from) const;
 };
 
 // Where a point lies relative to the road: the road's unit direction there, and the point's

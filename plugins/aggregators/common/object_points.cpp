@@ -11,6 +11,7 @@ namespace roadwork::aggregation {
 void ObjectPoints::add(const Polyline& contour) {
   if (contour.empty()) return;
   ++observations_;
+  ++version_;
   latest_ = contour;
   dirty_ = true;
   const double r = params_.merge_radius, r2 = r * r;
@@ -48,7 +49,7 @@ void ObjectPoints::add(const Polyline& contour) {
     Cluster& c = clusters_[pr.cluster];
     c.weight = std::min(c.weight + 1.0, static_cast<double>(params_.max_weight));
     c.mean += (contour[pr.point] - c.mean) / c.weight;
-    ++c.hits;
+    best_hits_ = std::max(best_hits_, ++c.hits);
     taken_[pr.cluster] = 1;
     ps = 1;
   }
@@ -76,12 +77,31 @@ void ObjectPoints::add(const Polyline& contour) {
 }
 
 bool ObjectPoints::supported_compact() const {
-  // The test points() makes: the supported averaged points (none yet counts as compact).
-  Polyline& supported = cache_;
-  cluster_points(&supported);
-  dirty_ = true;
-  const Box b = geometry::bounding_box(supported);
-  return std::hypot(b.width(), b.height()) <= params_.compact_extent;
+  // The test points() makes, on the supported averaged points (none yet counts as compact),
+  // stopping at the first pair that is too far apart: a long row answers in a few steps.
+  const double need = support_needed();
+  const double e2 = params_.compact_extent * params_.compact_extent;
+  bool any = false;
+  Box b;
+  for (const Cluster& c : clusters_) {
+    if (c.hits < need) continue;
+    const Vec2& p = c.mean;
+    if (!any) {
+      b = Box{p.x(), p.y(), p.x(), p.y()};
+      any = true;
+      continue;
+    }
+    b.x0 = std::min(b.x0, p.x());
+    b.y0 = std::min(b.y0, p.y());
+    b.x1 = std::max(b.x1, p.x());
+    b.y1 = std::max(b.y1, p.y());
+    if (b.width() * b.width() + b.height() * b.height() > e2) return false;
+  }
+  return true;
+}
+
+double ObjectPoints::support_needed() const {
+  return std::max(static_cast<double>(params_.min_support), params_.min_support_share * best_hits_);
 }
 
 void ObjectPoints::match_slots(Frame& f) {
@@ -237,9 +257,11 @@ void ObjectPoints::add_cluster(const Vec2& p, double weight, int hits) {
     c.mean = (c.mean * c.weight + p * weight) / w;
     c.weight = std::min(w, static_cast<double>(params_.max_weight));
     c.hits += hits;
+    best_hits_ = std::max(best_hits_, c.hits);
     return;
   }
   clusters_.push_back(Cluster{p, weight, hits});
+  best_hits_ = std::max(best_hits_, hits);
 }
 
 void ObjectPoints::enforce_bound() {
@@ -258,6 +280,7 @@ void ObjectPoints::enforce_bound() {
     a.mean = (a.mean * a.weight + b.mean * b.weight) / w;
     a.weight = std::min(w, static_cast<double>(params_.max_weight));
     a.hits += b.hits;
+    best_hits_ = std::max(best_hits_, a.hits);
     clusters_.erase(clusters_.begin() + static_cast<long>(best + 1));
   }
 }
@@ -269,6 +292,7 @@ void ObjectPoints::absorb(const ObjectPoints& other) {
   while (static_cast<int>(merged.size()) > params_.window) merged.pop_front();
   history_ = std::move(merged);
   observations_ += other.observations_;
+  ++version_;
   if (latest_.empty()) latest_ = other.latest_;
   enforce_bound();
   compact_ = supported_compact();
@@ -297,9 +321,7 @@ void ObjectPoints::cluster_points(Polyline* out) const {
   out->clear();
   // Noise that lands a point away from every averaged point starts a stray one; it stays poorly
   // supported next to the points every frame feeds, and must not become an extreme of a site.
-  int best_hits = 0;
-  for (const Cluster& c : clusters_) best_hits = std::max(best_hits, c.hits);
-  const double need = std::max(static_cast<double>(params_.min_support), params_.min_support_share * best_hits);
+  const double need = support_needed();
   for (const Cluster& c : clusters_)
     if (c.hits >= need) out->push_back(c.mean);
 }

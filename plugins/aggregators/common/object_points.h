@@ -47,6 +47,8 @@ class ObjectPoints {
   const Polyline& points() const;
   Vec2 centroid() const;
   int observations() const { return observations_; }
+  // Changes whenever the points may have: a key for caches of what is derived from them.
+  unsigned version() const { return version_; }
   bool empty() const { return clusters_.empty(); }
   size_t size() const { return clusters_.size(); }
   // Takes over another object's points (the same physical object seen under two ids).
@@ -78,6 +80,7 @@ class ObjectPoints {
   void enforce_bound();
   void cluster_points(Polyline* out) const;
   bool supported_compact() const;
+  double support_needed() const;
   void match_slots(Frame& f);
   void assign_rows(size_t n, size_t cols);
   void release_slots(const Frame& f);
@@ -88,6 +91,8 @@ class ObjectPoints {
   std::vector<Cluster> clusters_;  // in creation order: neighbours along a sliding contour
   Polyline latest_;
   int observations_ = 0;
+  int best_hits_ = 0;
+  unsigned version_ = 0;  // most frames any averaged point was seen in
   std::vector<Pair> pairs_;
   std::vector<char> point_state_, taken_;
   std::deque<Frame> history_;  // the last `window` frames

@@ -74,7 +74,11 @@ std::uint32_t RoadworkAggregator::resolve(const TrackedObject& o, Timestamp t) {
     return dup;
   }
   const std::uint32_t key = next_key_++;
-  ObjectState st{key, {o.lidar_id}, o.class_id, ObjectPoints(params_.points)};
+  ObjectState st;
+  st.key = key;
+  st.ecu_ids = {o.lidar_id};
+  st.class_id = o.class_id;
+  st.points = ObjectPoints(params_.points);
   st.seen = Coverage(params_.coverage_cell);
   st.first_seen = o.first_seen > 0 ? std::min(o.first_seen, t) : t;
   alias_[o.lidar_id] = key;
@@ -97,15 +101,20 @@ void RoadworkAggregator::place(ObjectState& st, bool alongside_only) {
   st.s_alongside = alongside;
 }
 
-Polyline RoadworkAggregator::ordered_points(const ObjectState& st) const {
-  Polyline pts = st.points.points();
+const Polyline& RoadworkAggregator::ordered_points(const ObjectState& st) const {
+  if (st.ordered_version == st.points.version() && st.ordered_dir == st.frame_dir && st.ordered_origin == st.frame_origin)
+    return st.ordered;
+  st.ordered = st.points.points();
   const Vec2 h = st.frame_dir, o = st.frame_origin;
-  std::stable_sort(pts.begin(), pts.end(), [&](const Vec2& a, const Vec2& b) {
+  std::stable_sort(st.ordered.begin(), st.ordered.end(), [&](const Vec2& a, const Vec2& b) {
     const double sa = (a - o).dot(h), sb = (b - o).dot(h);
     if (sa != sb) return sa < sb;
     return std::abs(geometry::cross(h, a - o)) < std::abs(geometry::cross(h, b - o));
   });
-  return pts;
+  st.ordered_version = st.points.version();
+  st.ordered_dir = st.frame_dir;
+  st.ordered_origin = st.frame_origin;
+  return st.ordered;
 }
 
 double RoadworkAggregator::extent(const ObjectState& st) const {
@@ -407,8 +416,7 @@ void RoadworkAggregator::rebuild(Site& site) {
   r.depth_m = m.depth;
   // Reference points in the driving frame at the site, on the trail driven past it.
   Vec2 path_point = path_.pose().position(), heading = path_.pose().heading();
-  const Polyline trail = path_.slice_from(site.created_odo - params_.trail_margin);
-  geometry::driving_frame(trail, r.outline_world, &path_point, &heading);
+  path_.driving_frame(site.created_odo - params_.trail_margin, r.outline_world, &path_point, &heading);
   const geometry::ReferencePoints ref = geometry::reference_points(r.outline_world, path_point, heading);
   r.start_world = ref.start;
   r.end_world = ref.end;

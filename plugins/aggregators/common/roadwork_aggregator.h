@@ -100,6 +100,10 @@ class RoadworkAggregator {
     Vec2 frame_origin{0, 0};
     Vec2 frame_dir{1, 0};
     bool s_alongside = false;  // s measured while the vehicle was beside the object
+    // ordered_points' result, kept while the points and the frame they are ordered in stay.
+    mutable Polyline ordered;
+    mutable unsigned ordered_version = ~0u;
+    mutable Vec2 ordered_dir{0, 0}, ordered_origin{0, 0};
   };
 
   struct Site {
@@ -126,7 +130,7 @@ class RoadworkAggregator {
   void rebuild(Site& site);
   Vec2 later_point(const ObjectState& st) const;
   double extent(const ObjectState& st) const;
-  Polyline ordered_points(const ObjectState& st) const;
+  const Polyline& ordered_points(const ObjectState& st) const;
   void add_ghosts(const Site& site, Roadwork* out) const;
   void finish(Site& site, const char* reason, Timestamp t, Roadworks* finished);
   void prune(Timestamp t);
