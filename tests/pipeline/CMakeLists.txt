@@ -12,6 +12,9 @@ roadwork_add_test(pipeline_tracker_test LABEL pipeline
 roadwork_add_test(pipeline_aggregator_test LABEL pipeline
   SOURCES aggregator_test.cpp
   LIBRARIES roadwork_aggregation_core)
+roadwork_add_test(pipeline_object_points_test LABEL pipeline
+  SOURCES object_points_test.cpp
+  LIBRARIES roadwork_aggregation_core)
 
 # The nodes as the runtime loads them, through the harness.
 roadwork_add_test(pipeline_nodes_test LABEL pipeline SOURCES fusion_nodes_test.cpp)

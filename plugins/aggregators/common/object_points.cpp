@@ -167,8 +167,20 @@ void ObjectPoints::match_slots(Frame& f) {
       taken_[pr.cluster] = 1;
     }
   }
+  // A point left over near a slot that another point of this frame took is dropped: a slot
+  // started there would sit between two real ones and steal their matches. Only points away
+  // from every slot start one.
+  for (size_t i = 0; i < n; ++i) {
+    if (f.slot[i] >= 0) continue;
+    for (int j : candidates_)
+      if ((f.points[i] - slots_[j].mean()).squaredNorm() <= r2) {
+        f.slot[i] = kDropped;
+        break;
+      }
+  }
   for (size_t i = 0; i < n; ++i) {
     int& j = f.slot[i];
+    if (j == kDropped) continue;
     if (j < 0) {
       if (!free_slots_.empty()) {
         j = free_slots_.back();
@@ -234,6 +246,7 @@ void ObjectPoints::assign_rows(size_t n, size_t cols) {
 
 void ObjectPoints::release_slots(const Frame& f) {
   for (size_t i = 0; i < f.slot.size(); ++i) {
+    if (f.slot[i] == kDropped) continue;
     Slot& s = slots_[f.slot[i]];
     s.sum -= f.points[i];
     if (--s.frames == 0) {
@@ -327,15 +340,26 @@ void ObjectPoints::cluster_points(Polyline* out) const {
 }
 
 void ObjectPoints::template_points(Polyline* out) const {
-  // Every slot seen in enough frames of the window. Not only the latest frame's: a board seen
-  // edge-on as the car passes it shows one point, and its other end must not go with that.
+  // The best-supported slots, as many as the most points one frame of the window showed (the
+  // object's points as the sensor resolves them; a slot that noise started early keeps stealing
+  // matches from the real ones and would otherwise stay). Not only the latest frame's: a board
+  // seen edge-on as the car passes it shows one point, and its other end must not go with that.
   out->clear();
   int best = 0;
+  size_t most = 0;
   for (const Slot& s : slots_) best = std::max(best, s.frames);
+  for (const Frame& f : history_) most = std::max(most, f.points.size());
   const int need = std::max(std::min(params_.min_support, static_cast<int>(history_.size())),
                             static_cast<int>(std::ceil(0.25 * best)));
-  for (const Slot& s : slots_)
-    if (s.frames >= need) out->push_back(s.mean());
+  ranked_.clear();
+  for (size_t j = 0; j < slots_.size(); ++j)
+    if (slots_[j].frames >= need) ranked_.push_back(static_cast<int>(j));
+  if (ranked_.size() > most) {
+    std::stable_sort(ranked_.begin(), ranked_.end(), [&](int a, int b) { return slots_[a].frames > slots_[b].frames; });
+    ranked_.resize(most);
+    std::sort(ranked_.begin(), ranked_.end());
+  }
+  for (int j : ranked_) out->push_back(slots_[j].mean());
 }
 
 Vec2 ObjectPoints::centroid() const {

@@ -74,7 +74,7 @@ class ObjectPoints {
   };
   struct Frame {
     Polyline points;
-    std::vector<int> slot;  // per point: its slot while the object is compact
+    std::vector<int> slot;  // per point: its slot while the object is compact, or kDropped
   };
   void add_cluster(const Vec2& p, double weight, int hits);
   void enforce_bound();
@@ -98,11 +98,13 @@ class ObjectPoints {
   std::deque<Frame> history_;  // the last `window` frames
   std::vector<Slot> slots_;    // valid while compact_; a slot with frames == 0 is free
   std::vector<int> free_slots_;
+  static constexpr int kDropped = -2;
   static constexpr size_t kExactPoints = 16;  // frames up to this size are matched exactly
   // Scratch of match_slots and assign_rows.
   std::vector<int> candidates_, row_of_col_, way_;
   std::vector<double> dist_, pot_row_, pot_col_, min_;
   std::vector<char> used_;
+  mutable std::vector<int> ranked_;  // scratch of template_points
   bool compact_ = false;       // the supported points fit within compact_extent
   mutable Polyline cache_;
   mutable bool dirty_ = true;
