@@ -560,3 +560,31 @@ TEST(Aggregator, ByDefaultEveryObjectKeepsAllItsPoints) {
   EXPECT_EQ(r.outline_world.size(), 6u);
   EXPECT_NEAR(r.depth_m, 0.3, 1e-3);  // measured against the axis from the first to the farthest point
 }
+
+namespace {
+
+// The site's hull, kept in a settled and a live part, must be the hull of its outline in every
+// firing: as objects settle, are seen again after settling, and as two sites merge.
+TEST(Aggregator, TheKeptHullIsTheHullOfTheOutlineInEveryFiring) {
+  SyntheticDrive d(roadwork::testdrive::straight_route, 0.10, 13);
+  std::uint32_t id = 1;
+  for (double x = 100; x <= 180; x += 10) d.add(panel(id++, x, -3));
+  d.add(barrier(id++, 185, 200, -3.5));
+  for (double x = 230; x <= 260; x += 10) d.add(panel(id++, x, -3));  // merges once 210-220 fill in
+  d.add(panel(id++, 210, -3));
+  d.add(panel(id++, 220, -3));
+  Driver drv = Driver::paper();
+  size_t checked = 0;
+  for (double to = 60; to <= 400; to += 1.0) {
+    drv.drive(d, to);
+    for (const Roadwork& r : drv.run.active.sites) {
+      const roadwork::Polyline want = roadwork::geometry::convex_hull(r.outline_world);
+      ASSERT_EQ(r.hull_world.size(), want.size()) << "site " << r.id << " at s = " << to;
+      for (size_t i = 0; i < want.size(); ++i) EXPECT_LT((r.hull_world[i] - want[i]).norm(), 1e-9);
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100u);
+}
+
+}  // namespace

@@ -110,8 +110,6 @@ void ObjectPoints::match_slots(Frame& f) {
   // would do for separated points, but the two ends of a 0.3 m board under 10 cm noise often
   // swap under it, and every swap pulls both slots toward the board's middle until they meet.
   // The joint optimum swaps only when the noise reverses the ends' order along the board.
-  // A point no slot is left for starts its own: every point of a frame that becomes the
-  // template needs one.
   const double r2 = params_.merge_radius * params_.merge_radius;
   const size_t n = f.points.size();
   f.slot.assign(n, -1);
@@ -323,7 +321,7 @@ const Polyline& ObjectPoints::points() const {
     // A compact object (board, cone): its few points are the same physical points every frame,
     // and the recent frames average best point by point.
     Polyline t;
-    template_points(&t);
+    slot_points(&t);
     if (!t.empty()) cache_ = std::move(t);
   }
   if (cache_.empty()) cache_ = latest_;
@@ -339,7 +337,7 @@ void ObjectPoints::cluster_points(Polyline* out) const {
     if (c.hits >= need) out->push_back(c.mean);
 }
 
-void ObjectPoints::template_points(Polyline* out) const {
+void ObjectPoints::slot_points(Polyline* out) const {
   // The best-supported slots, as many as the most points one frame of the window showed (the
   // object's points as the sensor resolves them; a slot that noise started early keeps stealing
   // matches from the real ones and would otherwise stay). Not only the latest frame's: a board

@@ -13,11 +13,11 @@
 //
 // A compact object (a board, a cone: all its points within `compact_extent`) shows the same few
 // physical points every frame; those are averaged point by point over its last `window` frames
-// instead, which keeps the two ends of a 0.3 m board apart under 10 cm noise. The latest frame
-// decides which points the object has (the template); each of its points is the mean of the
-// points matched to the same slot over the window. Matching is done once, when a frame arrives,
-// and a frame leaving the window takes its points out of the slot sums again, so a frame costs
-// the points it brings times the slots near them, never a rescan of the window.
+// instead, which keeps the two ends of a 0.3 m board apart under 10 cm noise. Each point of a
+// frame is matched, once, when the frame arrives, to one of the object's slots (the assignment of
+// least total squared distance), and a frame leaving the window takes its points out of the slot
+// sums again: a frame costs the points it brings times the slots near them, never a rescan of the
+// window. The object's points are its best-supported slots.
 #pragma once
 
 #include <deque>
@@ -85,7 +85,7 @@ class ObjectPoints {
   void assign_rows(size_t n, size_t cols);
   void release_slots(const Frame& f);
   void rebuild_slots();
-  void template_points(Polyline* out) const;
+  void slot_points(Polyline* out) const;
 
   PointParams params_;
   std::vector<Cluster> clusters_;  // in creation order: neighbours along a sliding contour
@@ -104,7 +104,7 @@ class ObjectPoints {
   std::vector<int> candidates_, row_of_col_, way_;
   std::vector<double> dist_, pot_row_, pot_col_, min_;
   std::vector<char> used_;
-  mutable std::vector<int> ranked_;  // scratch of template_points
+  mutable std::vector<int> ranked_;  // scratch of slot_points
   bool compact_ = false;       // the supported points fit within compact_extent
   mutable Polyline cache_;
   mutable bool dirty_ = true;

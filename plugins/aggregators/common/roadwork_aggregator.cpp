@@ -393,8 +393,20 @@ void RoadworkAggregator::rebuild(Site& site) {
   r.class_counts = {{0, 0, 0, 0}};
   r.first_seen = std::numeric_limits<Timestamp>::max();
   r.last_seen = 0;
+  // The hull is kept in two parts: the hull of the members not seen for settle_after_s, whose
+  // points no longer change (built up as members settle), and the points of the live ones. The
+  // hull of both is the site's hull (the hull of a set is the hull of the hull of a part of it
+  // and the rest), so a frame sorts the live points and a few vertices, not the whole site.
+  // Anything that breaks the cache (a settled member changed, left or joined from elsewhere)
+  // starts it again from the members.
+  const Timestamp settled_before = last_t_ - from_seconds(params_.settle_after_s);
+  size_t still_settled = 0;
+  bool cache_ok = true;
+  live_points_.clear();
+  settling_points_.clear();
+  settling_.clear();
   for (size_t i = 0; i < site.members.size(); ++i) {
-    const ObjectState& st = objects_.at(site.members[i]);
+    ObjectState& st = objects_.at(site.members[i]);
     RoadworkObject ro;
     ro.lidar_id = st.ecu_ids.back();
     ro.class_id = st.class_id;
@@ -404,20 +416,52 @@ void RoadworkAggregator::rebuild(Site& site) {
     if (full) ro.points_world = ordered_points(st);
     else if (!st.points.points().empty()) ro.points_world = {later_point(st)};
     r.outline_world.insert(r.outline_world.end(), ro.points_world.begin(), ro.points_world.end());
+    const bool old = st.last_seen < settled_before;
+    if (st.settled_site == site.id) {
+      if (old && st.settled_version == st.points.version() && st.settled_full == full) ++still_settled;
+      else cache_ok = false;
+    }
+    if (!old) live_points_.insert(live_points_.end(), ro.points_world.begin(), ro.points_world.end());
+    else if (st.settled_site != site.id) settling_.push_back(i);
     if (st.class_id >= 0 && st.class_id < kNumClasses) ++r.class_counts[st.class_id];
     r.first_seen = std::min(r.first_seen, st.first_seen);
     r.last_seen = std::max(r.last_seen, st.last_seen);
     r.objects.push_back(std::move(ro));
   }
   if (r.first_seen == std::numeric_limits<Timestamp>::max()) r.first_seen = 0;
-  r.hull_world = geometry::convex_hull(r.outline_world);
+  if (!cache_ok || still_settled != site.settled_count) {
+    site.settled_hull.clear();
+    site.settled_count = 0;
+    settling_.clear();
+    for (size_t i = 0; i < site.members.size(); ++i) {
+      ObjectState& st = objects_.at(site.members[i]);
+      if (st.settled_site == site.id) st.settled_site = 0;
+      if (st.last_seen < settled_before) settling_.push_back(i);
+    }
+  }
+  if (!settling_.empty()) {
+    settling_points_ = site.settled_hull;
+    for (size_t i : settling_) {
+      ObjectState& st = objects_.at(site.members[i]);
+      const Polyline& pts = r.objects[i].points_world;
+      settling_points_.insert(settling_points_.end(), pts.begin(), pts.end());
+      st.settled_site = site.id;
+      st.settled_version = st.points.version();
+      st.settled_full = i == 0 || params_.later_points == LaterPoints::kFull ||
+                        (params_.later_points == LaterPoints::kExtended && extent(st) > params_.extended_length);
+      ++site.settled_count;
+    }
+    site.settled_hull = geometry::convex_hull(settling_points_);
+  }
+  live_points_.insert(live_points_.end(), site.settled_hull.begin(), site.settled_hull.end());
+  r.hull_world = geometry::convex_hull(live_points_);
   const geometry::SiteMeasure m = geometry::measure_site(r.outline_world);
   r.length_m = m.length;
   r.depth_m = m.depth;
   // Reference points in the driving frame at the site, on the trail driven past it.
   Vec2 path_point = path_.pose().position(), heading = path_.pose().heading();
   path_.driving_frame(site.created_odo - params_.trail_margin, r.outline_world, &path_point, &heading);
-  const geometry::ReferencePoints ref = geometry::reference_points(r.outline_world, path_point, heading);
+  const geometry::ReferencePoints ref = geometry::reference_points(r.outline_world, r.hull_world, path_point, heading);
   r.start_world = ref.start;
   r.end_world = ref.end;
   r.far_corner_world = ref.far_corner;

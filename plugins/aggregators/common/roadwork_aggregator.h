@@ -57,6 +57,7 @@ struct AggregatorParams {
   double retire_after_s = 5.0;      // ids of finished sites are ignored until unseen this long
   double forget_after_s = 2.0;      // unassigned objects unseen this long are dropped
   double trail_margin = 60.0;       // m of trail kept before the oldest open site
+  double settle_after_s = 1.0;      // a site object unseen this long is not expected to change
 };
 
 // Counters for tests and the memory benchmark.
@@ -104,6 +105,10 @@ class RoadworkAggregator {
     mutable Polyline ordered;
     mutable unsigned ordered_version = ~0u;
     mutable Vec2 ordered_dir{0, 0}, ordered_origin{0, 0};
+    // In the settled part of its site's hull (Site::settled_hull), with these points.
+    std::uint64_t settled_site = 0;
+    unsigned settled_version = 0;
+    bool settled_full = false;
   };
 
   struct Site {
@@ -114,6 +119,8 @@ class RoadworkAggregator {
     double last_activity_odo = 0.0;
     bool dirty = true;
     Roadwork msg;  // cached message form (without ghosts)
+    Polyline settled_hull;     // hull of the outline points of the settled members
+    size_t settled_count = 0;  // members in it
   };
 
   std::uint32_t resolve(const TrackedObject& o, Timestamp t);
@@ -153,6 +160,8 @@ class RoadworkAggregator {
   std::vector<std::pair<std::uint32_t, const Polyline*>> observed_;  // this firing: key, contour
   std::unordered_map<std::uint32_t, std::uint32_t> fused_into_;      // this firing: key -> survivor
   std::vector<size_t> order_;
+  Polyline live_points_, settling_points_;  // scratch of rebuild
+  std::vector<size_t> settling_;
 };
 
 }  // namespace roadwork::aggregation

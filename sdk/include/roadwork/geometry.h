@@ -346,7 +346,9 @@ inline Vec2 refine_smooth_maximum(const Polyline& hull, size_t k, const Vec2& g)
 
 }  // namespace detail
 
-inline ReferencePoints reference_points(const Polyline& pts, const Vec2& path_point, const Vec2& heading) {
+// `hull` must be convex_hull(pts): for a caller that has it already.
+inline ReferencePoints reference_points(const Polyline& pts, const Polyline& hull, const Vec2& path_point,
+                                        const Vec2& heading) {
   constexpr double kLateralWeight = 0.5;
   constexpr double kFrontWeight = 0.1;
   ReferencePoints r;
@@ -368,7 +370,6 @@ inline ReferencePoints reference_points(const Polyline& pts, const Vec2& path_po
   auto far_score = [&](const Vec2& p) {
     return std::abs(cross(u, p - r.start)) - kFrontWeight * (p - path_point).dot(h);
   };
-  const Polyline hull = convex_hull(pts);
   const Polyline& candidates = hull.size() >= 3 ? hull : pts;
   size_t best = 0;
   for (size_t i = 1; i < candidates.size(); ++i)
@@ -381,6 +382,10 @@ inline ReferencePoints reference_points(const Polyline& pts, const Vec2& path_po
     r.far_corner = detail::refine_smooth_maximum(hull, best, g.normalized());
   }
   return r;
+}
+
+inline ReferencePoints reference_points(const Polyline& pts, const Vec2& path_point, const Vec2& heading) {
+  return reference_points(pts, convex_hull(pts), path_point, heading);
 }
 
 // Driving frame at a site: the point of a driven path (polyline of vehicle positions) nearest to
