@@ -15,6 +15,9 @@ roadwork_add_test(pipeline_aggregator_test LABEL pipeline
 roadwork_add_test(pipeline_object_points_test LABEL pipeline
   SOURCES object_points_test.cpp
   LIBRARIES roadwork_aggregation_core)
+roadwork_add_test(pipeline_driven_path_test LABEL pipeline
+  SOURCES driven_path_test.cpp
+  LIBRARIES roadwork_aggregation_core)
 
 # The nodes as the runtime loads them, through the harness.
 roadwork_add_test(pipeline_nodes_test LABEL pipeline SOURCES fusion_nodes_test.cpp)

@@ -52,21 +52,33 @@ bool DrivenPath::driving_frame(double odometer_from, const Polyline& pts, Vec2* 
     chunk_boxes_.push_back(geometry::bounding_box(Polyline(points_.begin() + static_cast<long>(a),
                                                            points_.begin() + static_cast<long>(a + kChunk + 1))));
   }
-  double best = std::numeric_limits<double>::infinity();
+  // Chunks nearest first (by the distance to their box; the open last chunk has none and goes
+  // first), so the nearest segment is found early and most chunks are skipped by their box. Ties
+  // go to the earlier segment, as geometry::driving_frame's scan in trail order gives them.
+  order_.clear();
   for (size_t k = first / kChunk; k * kChunk < segments; ++k) {
+    double bound = 0.0;
     if (k < chunk_boxes_.size()) {
       const Box& b = chunk_boxes_[k];
       const double dx = std::max({b.x0 - c.x(), 0.0, c.x() - b.x1});
       const double dy = std::max({b.y0 - c.y(), 0.0, c.y() - b.y1});
-      if (dx * dx + dy * dy >= best) continue;  // no segment in it can be strictly nearer
+      bound = dx * dx + dy * dy;
     }
+    order_.emplace_back(bound, k);
+  }
+  std::sort(order_.begin(), order_.end());
+  double best = std::numeric_limits<double>::infinity();
+  size_t best_i = 0;
+  for (const auto& [bound, k] : order_) {
+    if (bound > best) break;  // this and every later chunk: no segment can be as near
     const size_t end = std::min(segments, (k + 1) * kChunk);
     for (size_t i = std::max(first, k * kChunk); i < end; ++i) {
       if ((points_[i + 1] - points_[i]).squaredNorm() <= 0) continue;
       const Vec2 q = geometry::closest_point_on_segment(c, points_[i], points_[i + 1]);
       const double d = (q - c).squaredNorm();
-      if (d < best) {
+      if (d < best || (d == best && i < best_i)) {
         best = d;
+        best_i = i;
         *point = q;
         *heading = (points_[i + 1] - points_[i]).normalized();
       }

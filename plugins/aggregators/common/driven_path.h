@@ -3,6 +3,7 @@
 // constant-curvature arc ahead of it.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include <roadwork/messages.h>
@@ -41,6 +42,7 @@ class DrivenPath {
   double odometer_ = 0.0;
   static constexpr size_t kChunk = 32;
   mutable std::vector<Box> chunk_boxes_;  // boxes of the closed chunks (points fixed), from the front
+  mutable std::vector<std::pair<double, size_t>> order_;  // scratch: chunks by distance
   size_t first_index_(double odometer_from) const;
 };
 
