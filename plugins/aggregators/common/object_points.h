@@ -91,8 +91,8 @@ class ObjectPoints {
   std::vector<Cluster> clusters_;  // in creation order: neighbours along a sliding contour
   Polyline latest_;
   int observations_ = 0;
-  int best_hits_ = 0;
-  unsigned version_ = 0;  // most frames any averaged point was seen in
+  int best_hits_ = 0;     // most frames any averaged point was seen in
+  unsigned version_ = 0;  // see version()
   std::vector<Pair> pairs_;
   std::vector<char> point_state_, taken_;
   std::deque<Frame> history_;  // the last `window` frames
