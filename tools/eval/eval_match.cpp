@@ -9,13 +9,9 @@
 namespace roadwork::eval {
 namespace {
 
-// Hull relative to `origin`: keeps the cross products of the clipper well conditioned at
-// northings of several million metres.
+// Hull relative to `origin`, for the clipper (see shifted).
 Polyline shifted_hull(const Polyline& pts, const Vec2& origin) {
-  Polyline local;
-  local.reserve(pts.size());
-  for (const auto& p : pts) local.push_back(p - origin);
-  return geometry::convex_hull(std::move(local));
+  return geometry::convex_hull(shifted(pts, origin));
 }
 
 }  // namespace

@@ -8,14 +8,14 @@
 
 namespace roadwork::eval {
 
-namespace {
-
-Polyline shifted(const Polyline& ring, const Vec2& origin) {
+Polyline shifted(const Polyline& pts, const Vec2& origin) {
   Polyline out;
-  out.reserve(ring.size());
-  for (const auto& q : ring) out.push_back(q - origin);
+  out.reserve(pts.size());
+  for (const auto& q : pts) out.push_back(q - origin);
   return out;
 }
+
+namespace {
 
 // Samples every `step` along the closed ring, each edge's start included.
 template <class F>

@@ -23,6 +23,10 @@ struct OutlineResult {
 // runs relative to the outline's first point). `step`: sampling interval along both rings (m).
 OutlineResult measure_outline(const Polyline& truth, const Polyline& hull, double tolerance, double step = 0.05);
 
+// The points relative to `origin`: keeps cross products well conditioned at northings of
+// several million metres.
+Polyline shifted(const Polyline& pts, const Vec2& origin);
+
 // Distance from `p` to the polygon `hull` (0 inside or on it) and to a closed ring's edges.
 double distance_to_convex(const Vec2& p, const Polyline& hull);
 double distance_to_ring(const Vec2& p, const Polyline& ring);
