@@ -29,7 +29,7 @@ void DrivenPath::add(const Pose2& pose) {
   }
 }
 
-size_t DrivenPath::first_index_(double odometer_from) const {
+size_t DrivenPath::first_index(double odometer_from) const {
   auto it = std::upper_bound(odo_.begin(), odo_.end(), odometer_from);
   size_t i = static_cast<size_t>(it - odo_.begin());
   if (i > 0) --i;
@@ -42,7 +42,7 @@ bool DrivenPath::driving_frame(double odometer_from, const Polyline& pts, Vec2* 
   Vec2 c(0, 0);
   for (const auto& p : pts) c += p;
   c /= static_cast<double>(pts.size());
-  const size_t first = first_index_(odometer_from);
+  const size_t first = first_index(odometer_from);
   const size_t segments = points_.size() - 1;
   // Chunk k holds segments [k kChunk, (k + 1) kChunk), i.e. points up to (k + 1) kChunk; it is
   // closed once its last point is not the one that follows the vehicle.

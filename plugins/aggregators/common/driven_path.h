@@ -43,7 +43,7 @@ class DrivenPath {
   static constexpr size_t kChunk = 32;
   mutable std::vector<Box> chunk_boxes_;  // boxes of the closed chunks (points fixed), from the front
   mutable std::vector<std::pair<double, size_t>> order_;  // scratch: chunks by distance
-  size_t first_index_(double odometer_from) const;
+  size_t first_index(double odometer_from) const;
 };
 
 // Where a point lies relative to the road: the road's unit direction there, and the point's

@@ -8,6 +8,14 @@
 
 namespace roadwork::aggregation {
 
+// Order of candidate (point, averaged point) pairs: nearest first, ties by index, so the result
+// does not depend on the sort.
+bool ObjectPoints::nearest_first(const Pair& a, const Pair& b) {
+  if (a.d2 != b.d2) return a.d2 < b.d2;
+  if (a.point != b.point) return a.point < b.point;
+  return a.cluster < b.cluster;
+}
+
 void ObjectPoints::add(const Polyline& contour) {
   if (contour.empty()) return;
   ++observations_;
@@ -31,11 +39,7 @@ void ObjectPoints::add(const Polyline& contour) {
       if (d2 <= r2) pairs_.push_back(Pair{d2, static_cast<int>(i), static_cast<int>(j)});
     }
   }
-  std::sort(pairs_.begin(), pairs_.end(), [](const Pair& a, const Pair& b) {
-    if (a.d2 != b.d2) return a.d2 < b.d2;
-    if (a.point != b.point) return a.point < b.point;
-    return a.cluster < b.cluster;
-  });
+  std::sort(pairs_.begin(), pairs_.end(), nearest_first);
   // point_state: 0 far from every averaged point, 1 joined one, 2 near one already taken.
   point_state_.assign(contour.size(), 0);
   taken_.assign(clusters_.size(), 0);
@@ -153,11 +157,7 @@ void ObjectPoints::match_slots(Frame& f) {
         if (d2 <= r2) pairs_.push_back(Pair{d2, static_cast<int>(i), j});
       }
     }
-    std::sort(pairs_.begin(), pairs_.end(), [](const Pair& a, const Pair& b) {
-      if (a.d2 != b.d2) return a.d2 < b.d2;
-      if (a.point != b.point) return a.point < b.point;
-      return a.cluster < b.cluster;
-    });
+    std::sort(pairs_.begin(), pairs_.end(), nearest_first);
     taken_.assign(slots_.size(), 0);
     for (const Pair& pr : pairs_) {
       if (f.slot[pr.point] >= 0 || taken_[pr.cluster]) continue;

@@ -65,6 +65,7 @@ class ObjectPoints {
     int point;
     int cluster;
   };
+  static bool nearest_first(const Pair& a, const Pair& b);
   // A point of a compact object: the sum and count of the points matched to it in the frames of
   // the window (at most one per frame).
   struct Slot {

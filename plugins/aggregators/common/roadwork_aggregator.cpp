@@ -405,6 +405,7 @@ void RoadworkAggregator::rebuild(Site& site) {
   live_points_.clear();
   settling_points_.clear();
   settling_.clear();
+  full_.clear();
   for (size_t i = 0; i < site.members.size(); ++i) {
     ObjectState& st = objects_.at(site.members[i]);
     RoadworkObject ro;
@@ -413,6 +414,7 @@ void RoadworkAggregator::rebuild(Site& site) {
     ro.last_seen = st.last_seen;
     const bool full = i == 0 || params_.later_points == LaterPoints::kFull ||
                       (params_.later_points == LaterPoints::kExtended && extent(st) > params_.extended_length);
+    full_.push_back(full);
     if (full) ro.points_world = ordered_points(st);
     else if (!st.points.points().empty()) ro.points_world = {later_point(st)};
     r.outline_world.insert(r.outline_world.end(), ro.points_world.begin(), ro.points_world.end());
@@ -447,8 +449,7 @@ void RoadworkAggregator::rebuild(Site& site) {
       settling_points_.insert(settling_points_.end(), pts.begin(), pts.end());
       st.settled_site = site.id;
       st.settled_version = st.points.version();
-      st.settled_full = i == 0 || params_.later_points == LaterPoints::kFull ||
-                        (params_.later_points == LaterPoints::kExtended && extent(st) > params_.extended_length);
+      st.settled_full = full_[i];
       ++site.settled_count;
     }
     site.settled_hull = geometry::convex_hull(settling_points_);

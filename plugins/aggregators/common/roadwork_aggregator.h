@@ -162,6 +162,7 @@ class RoadworkAggregator {
   std::vector<size_t> order_;
   Polyline live_points_, settling_points_;  // scratch of rebuild
   std::vector<size_t> settling_;
+  std::vector<char> full_;  // per member: all its points in the outline (else its later point)
 };
 
 }  // namespace roadwork::aggregation
