@@ -247,6 +247,21 @@ TEST(GraphSuite, OutlinesKeepTheKerbSideEndOfABarrierRowAcrossTheLane) {
   }
 }
 
+// A 1 km barrier row, which the ECU reports in pieces that the aggregator fuses into one object:
+// one site, localized at both ends and at the taper's corner as a 100 m row is. (With every
+// point of the row matched against each frame and at most 256 of them, the row was thinned to
+// 4 m spacing, its taper lost and its start 4.2 m off; its coverage cells ran out at 900 m and
+// split off the rest.)
+TEST(GraphSuite, AOneKilometreBarrierRowIsOneSiteLocalizedAtBothEnds) {
+  const std::string sc = "../bench/fusion/scenarios/barrier_row_1km";
+  const Score s = score(sc, drive(kCurveAware, sc));
+  EXPECT_EQ(s.found, 1);
+  EXPECT_EQ(s.false_sites, 0);
+  EXPECT_EQ(s.fragments, 0);
+  for (const auto& e : s.errors) EXPECT_LE(e.error, 0.5) << e.point;
+  for (const auto& [site, share] : s.coverage) EXPECT_GE(share, 0.95) << site;
+}
+
 TEST(GraphSuite, ARepeatedRunGivesTheSameOutput) {
   const Drive a = drive(kPaper, "excavation_barriers");
   const Drive b = drive(kPaper, "excavation_barriers");

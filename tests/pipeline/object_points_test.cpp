@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <random>
 
+#include <roadwork/geometry.h>
+
 #include "object_points.h"
 
 namespace {
@@ -103,6 +105,40 @@ TEST(ObjectPoints, ALongRowKeepsWhatTheSensorSawEarlier) {
   }
   EXPECT_LT(x0, 2.3);
   EXPECT_GT(x1, 66.7);
+}
+
+TEST(ObjectPoints, AOneKilometreRowSettlesWhatTheCarHasPassed) {
+  // The same sliding stretch along 1 km of row: the points still matched stay those near the
+  // stretch in view, the passed part settles with both ends of the row kept, and the settled
+  // hull is the hull of the settled points.
+  std::mt19937 rng(31);
+  ObjectPoints obj;
+  size_t most_matched = 0;
+  for (int i = 0; i < 1000; ++i) {
+    Polyline seen;
+    for (double x = i; x <= i + 10.0; x += 0.5) seen.push_back(Vec2(x, -3.0));
+    obj.add(observe(seen, 0.05, rng));
+    most_matched = std::max(most_matched, obj.size());
+  }
+  EXPECT_LT(most_matched, 150u);  // 32 frames of 1 m and the 10 m in view, at 0.5 m spacing
+  EXPECT_GT(obj.settled_size(), 1500u);
+  const Polyline pts = obj.points();
+  double x0 = 1e9, x1 = -1e9;
+  for (const Vec2& p : pts) {
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    EXPECT_NEAR(p.y(), -3.0, 0.1);
+  }
+  EXPECT_LT(x0, 2.3);
+  EXPECT_GT(x1, 1006.7);
+  const Polyline settled(pts.begin(), pts.begin() + static_cast<long>(obj.settled_size()));
+  const Polyline hull = roadwork::geometry::convex_hull(settled), kept = obj.settled_hull();
+  ASSERT_EQ(kept.size(), hull.size());
+  for (const Vec2& v : hull) EXPECT_LT(nearest(v, kept), 1e-9);
+  // A glimpse of the passed part again adds no point there.
+  const size_t before = pts.size();
+  obj.add(observe({Vec2(100.0, -3.0), Vec2(100.5, -3.0), Vec2(101.0, -3.0)}, 0.05, rng));
+  EXPECT_EQ(obj.points().size(), before);
 }
 
 TEST(ObjectPoints, AbsorbingAPieceKeepsBothPiecesPoints) {

@@ -39,7 +39,10 @@ void aggregator_contract(Contract& c) {
   c.option_double("min_point_share", 0.03).range(0.0, 1.0).describe(
       "... and at least this share of the frames of the object's best-seen point");
   c.option_int("max_points_per_object", 256).range(2, 100000).describe(
-      "averaged points kept per object (memory bound for long rows; neighbours merge beyond it)");
+      "averaged points per object still matched against new frames (neighbours merge beyond it)");
+  c.option_int("point_settle_frames", 32).range(1, 100000).describe(
+      "frames without a match after which an extended object's averaged point is settled: kept, no "
+      "longer matched (the part of a long row the car has passed)");
   c.option_double("duplicate_radius", 0.3).range(0.0, 10.0).describe(
       "a new ECU id whose points lie within this of a known object's points ... (m)");
   c.option_double("duplicate_overlap", 0.5).range(0.0, 1.0).describe(
@@ -89,6 +92,7 @@ Status read_aggregator_params(const Options& o, AggregatorParams* p) {
   p->points.min_support = static_cast<int>(o.get_int("min_point_support"));
   p->points.min_support_share = o.get_double("min_point_share");
   p->points.max_points = static_cast<int>(o.get_int("max_points_per_object"));
+  p->points.settle_frames = static_cast<int>(o.get_int("point_settle_frames"));
   p->duplicate_radius = o.get_double("duplicate_radius");
   p->duplicate_overlap = o.get_double("duplicate_overlap");
   p->fuse_pieces = o.get_bool("fuse_pieces");

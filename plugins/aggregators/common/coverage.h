@@ -19,7 +19,7 @@ namespace roadwork::aggregation {
 class Coverage {
  public:
   // `cell`: grid size (m); `max_cells`: memory bound (beyond it nothing new is marked).
-  explicit Coverage(double cell = 0.25, size_t max_cells = 8192) : cell_(cell), max_cells_(max_cells) {}
+  explicit Coverage(double cell = 0.25, size_t max_cells = 65536) : cell_(cell), max_cells_(max_cells) {}
 
   void add(const Polyline& contour);
   void absorb(const Coverage& other);

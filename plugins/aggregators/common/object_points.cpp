@@ -54,21 +54,27 @@ void ObjectPoints::add(const Polyline& contour) {
     c.weight = std::min(c.weight + 1.0, static_cast<double>(params_.max_weight));
     c.mean += (contour[pr.point] - c.mean) / c.weight;
     best_hits_ = std::max(best_hits_, ++c.hits);
+    c.last = observations_;
     taken_[pr.cluster] = 1;
     ps = 1;
   }
   // A point near an averaged point that another point of this frame took is dropped: starting
-  // a point there would put one between two real ones. Only points away from all start one.
+  // a point there would put one between two real ones. So is one near a settled point, which its
+  // frames have averaged already (taking it back would rebuild the settled part each time the
+  // sensor catches a glimpse of it). Only points away from all start one.
   for (size_t i = 0; i < contour.size(); ++i)
-    if (point_state_[i] == 0) clusters_.push_back(Cluster{contour[i], 1.0, 1});
+    if (point_state_[i] == 0 && (settled_.empty() || !near_settled(contour[i])))
+      clusters_.push_back(Cluster{contour[i], 1.0, 1, observations_});
   enforce_bound();
+  const bool extended = !settled_.empty() || !supported_compact();
+  if (extended) settle_unmatched();
 
   history_.push_back(Frame{contour, {}});
   while (static_cast<int>(history_.size()) > params_.window) {
     if (compact_) release_slots(history_.front());
     history_.pop_front();
   }
-  if (!supported_compact()) {
+  if (extended) {
     compact_ = false;
     slots_.clear();
     free_slots_.clear();
@@ -261,18 +267,65 @@ void ObjectPoints::rebuild_slots() {
 }
 
 void ObjectPoints::add_cluster(const Vec2& p, double weight, int hits) {
+  // Taken in as if just seen: it settles again after settle_frames without a match. A point
+  // where a settled one is adds nothing.
   const double r2 = params_.merge_radius * params_.merge_radius;
+  if (!settled_.empty() && near_settled(p)) return;
   for (Cluster& c : clusters_) {
     if ((c.mean - p).squaredNorm() > r2) continue;
     const double w = c.weight + weight;
     c.mean = (c.mean * c.weight + p * weight) / w;
     c.weight = std::min(w, static_cast<double>(params_.max_weight));
     c.hits += hits;
+    c.last = observations_;
     best_hits_ = std::max(best_hits_, c.hits);
     return;
   }
-  clusters_.push_back(Cluster{p, weight, hits});
+  clusters_.push_back(Cluster{p, weight, hits, observations_});
   best_hits_ = std::max(best_hits_, hits);
+}
+
+void ObjectPoints::settle_unmatched() {
+  // In creation order, which along a sliding row is the order the car passes its points in.
+  const double need = support_needed();
+  size_t kept = 0;
+  for (size_t i = 0; i < clusters_.size(); ++i) {
+    const Cluster& c = clusters_[i];
+    if (observations_ - c.last > params_.settle_frames) {
+      if (c.hits >= need) settle(c);  // an unsupported one was a stray return
+      continue;
+    }
+    clusters_[kept++] = c;
+  }
+  clusters_.resize(kept);
+}
+
+void ObjectPoints::settle(const Cluster& c) {
+  const Vec2& q = c.mean;
+  settled_cells_[cell_key(q, params_.merge_radius)].push_back(static_cast<int>(settled_.size()));
+  settled_.push_back(c);
+  if (settled_hull_.size() >= 3 && geometry::point_in_polygon(q, settled_hull_)) return;
+  settled_hull_.push_back(q);
+  settled_hull_ = geometry::convex_hull(settled_hull_);
+}
+
+std::uint64_t ObjectPoints::cell_key(const Vec2& p, double cell) {
+  const auto ix = static_cast<std::int64_t>(std::floor(p.x() / cell));
+  const auto iy = static_cast<std::int64_t>(std::floor(p.y() / cell));
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) | static_cast<std::uint32_t>(iy);
+}
+
+bool ObjectPoints::near_settled(const Vec2& p) const {
+  // Cells of merge_radius: every settled point within it lies in the 3 x 3 cells around p.
+  const double r = params_.merge_radius, r2 = r * r;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy) {
+      auto it = settled_cells_.find(cell_key(p + Vec2(dx * r, dy * r), r));
+      if (it == settled_cells_.end()) continue;
+      for (int i : it->second)
+        if ((settled_[i].mean - p).squaredNorm() <= r2) return true;
+    }
+  return false;
 }
 
 void ObjectPoints::enforce_bound() {
@@ -290,13 +343,15 @@ void ObjectPoints::enforce_bound() {
     const double w = a.weight + b.weight;
     a.mean = (a.mean * a.weight + b.mean * b.weight) / w;
     a.weight = std::min(w, static_cast<double>(params_.max_weight));
-    a.hits += b.hits;
+    a.hits = std::max(a.hits, b.hits);
+    a.last = std::max(a.last, b.last);
     best_hits_ = std::max(best_hits_, a.hits);
     clusters_.erase(clusters_.begin() + static_cast<long>(best + 1));
   }
 }
 
 void ObjectPoints::absorb(const ObjectPoints& other) {
+  for (const Cluster& c : other.settled_) add_cluster(c.mean, c.weight, c.hits);
   for (const Cluster& c : other.clusters_) add_cluster(c.mean, c.weight, c.hits);
   std::deque<Frame> merged(other.history_.begin(), other.history_.end());
   merged.insert(merged.end(), history_.begin(), history_.end());
@@ -306,7 +361,7 @@ void ObjectPoints::absorb(const ObjectPoints& other) {
   ++version_;
   if (latest_.empty()) latest_ = other.latest_;
   enforce_bound();
-  compact_ = supported_compact();
+  compact_ = settled_.empty() && supported_compact();
   slots_.clear();
   free_slots_.clear();
   if (compact_) rebuild_slots();
@@ -333,6 +388,7 @@ void ObjectPoints::cluster_points(Polyline* out) const {
   // Noise that lands a point away from every averaged point starts a stray one; it stays poorly
   // supported next to the points every frame feeds, and must not become an extreme of a site.
   const double need = support_needed();
+  for (const Cluster& c : settled_) out->push_back(c.mean);
   for (const Cluster& c : clusters_)
     if (c.hits >= need) out->push_back(c.mean);
 }

@@ -18,9 +18,17 @@
 // least total squared distance), and a frame leaving the window takes its points out of the slot
 // sums again: a frame costs the points it brings times the slots near them, never a rescan of the
 // window. The object's points are its best-supported slots.
+//
+// An extended object's averaged point that no observation has matched for `settle_frames` is
+// settled: the car has passed that part of the row. It leaves the matched set (a stray one is
+// dropped), so matching a frame costs what the part of the row in view costs, not what the row
+// has grown to; an observed point where a settled one is adds nothing. The hull of the settled
+// points is kept as they settle, for the site's hull.
 #pragma once
 
+#include <cstdint>
 #include <deque>
+#include <unordered_map>
 #include <vector>
 
 #include <roadwork/messages.h>
@@ -32,9 +40,10 @@ struct PointParams {
   int max_weight = 64;             // running-mean window of an averaged point (observations)
   int min_support = 3;             // frames an averaged point must be seen in ...
   double min_support_share = 0.03; // ... and this share of the object's best-seen point's frames
-  int max_points = 256;            // averaged points per object (memory bound for long rows)
+  int max_points = 256;            // averaged points per object still matched (memory bound)
   double compact_extent = 1.0;     // m: objects no larger are averaged frame by frame ...
   int window = 32;                 // ... over this many recent frames
+  int settle_frames = 32;          // observations without a match before a point settles
 };
 
 class ObjectPoints {
@@ -49,8 +58,13 @@ class ObjectPoints {
   int observations() const { return observations_; }
   // Changes whenever the points may have: a key for caches of what is derived from them.
   unsigned version() const { return version_; }
-  bool empty() const { return clusters_.empty(); }
+  bool empty() const { return clusters_.empty() && settled_.empty(); }
+  // Averaged points still matched and settled points kept (memory, tests).
   size_t size() const { return clusters_.size(); }
+  size_t settled_size() const { return settled_.size(); }
+  // The first settled_size() of points() are settled; settled_hull() is their convex hull, kept
+  // as they settle: the hull of points() is the hull of settled_hull() and the rest.
+  const Polyline& settled_hull() const { return settled_hull_; }
   // Takes over another object's points (the same physical object seen under two ids).
   void absorb(const ObjectPoints& other);
 
@@ -59,6 +73,7 @@ class ObjectPoints {
     Vec2 mean{0, 0};
     double weight = 0.0;
     int hits = 0;
+    int last = 0;  // observations_ when it was last matched
   };
   struct Pair {
     double d2;
@@ -78,6 +93,10 @@ class ObjectPoints {
     std::vector<int> slot;  // per point: its slot while the object is compact, or kDropped
   };
   void add_cluster(const Vec2& p, double weight, int hits);
+  void settle_unmatched();
+  void settle(const Cluster& c);
+  bool near_settled(const Vec2& p) const;
+  static std::uint64_t cell_key(const Vec2& p, double cell);
   void enforce_bound();
   void cluster_points(Polyline* out) const;
   bool supported_compact() const;
@@ -90,6 +109,9 @@ class ObjectPoints {
 
   PointParams params_;
   std::vector<Cluster> clusters_;  // in creation order: neighbours along a sliding contour
+  std::vector<Cluster> settled_;  // in the order they settled
+  Polyline settled_hull_;
+  std::unordered_map<std::uint64_t, std::vector<int>> settled_cells_;  // cell -> settled_ index
   Polyline latest_;
   int observations_ = 0;
   int best_hits_ = 0;     // most frames any averaged point was seen in

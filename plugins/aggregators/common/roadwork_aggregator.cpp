@@ -102,19 +102,44 @@ void RoadworkAggregator::place(ObjectState& st, bool alongside_only) {
 }
 
 const Polyline& RoadworkAggregator::ordered_points(const ObjectState& st) const {
-  if (st.ordered_version == st.points.version() && st.ordered_dir == st.frame_dir && st.ordered_origin == st.frame_origin)
-    return st.ordered;
-  st.ordered = st.points.points();
+  const bool same_frame = st.ordered_dir == st.frame_dir && st.ordered_origin == st.frame_origin;
+  if (same_frame && st.ordered_version == st.points.version()) return st.ordered;
   const Vec2 h = st.frame_dir, o = st.frame_origin;
-  std::stable_sort(st.ordered.begin(), st.ordered.end(), [&](const Vec2& a, const Vec2& b) {
+  const auto before = [&](const Vec2& a, const Vec2& b) {
     const double sa = (a - o).dot(h), sb = (b - o).dot(h);
     if (sa != sb) return sa < sb;
     return std::abs(geometry::cross(h, a - o)) < std::abs(geometry::cross(h, b - o));
-  });
+  };
+  // The settled points (the first settled_size() of points(), only ever added to) are kept in
+  // order, each new one put in its place; the points still in view, few, are sorted and merged
+  // in. The same order as a stable sort of points(): ties keep the settled point first.
+  const Polyline& pts = st.points.points();
+  const size_t ns = st.points.settled_size();
+  Polyline& settled = st.ordered_settled;
+  if (!same_frame || ns < st.ordered_settled_n) {
+    settled.clear();
+    st.ordered_settled_n = 0;
+  }
+  for (size_t i = st.ordered_settled_n; i < ns; ++i)
+    settled.insert(std::upper_bound(settled.begin(), settled.end(), pts[i], before), pts[i]);
+  st.ordered_settled_n = ns;
+  rest_.assign(pts.begin() + static_cast<long>(ns), pts.end());
+  std::stable_sort(rest_.begin(), rest_.end(), before);
+  Polyline& out = st.ordered;
+  out.clear();
+  out.reserve(pts.size());
+  auto from = settled.begin();
+  for (const Vec2& q : rest_) {
+    const auto to = std::upper_bound(from, settled.end(), q, before);
+    out.insert(out.end(), from, to);
+    out.push_back(q);
+    from = to;
+  }
+  out.insert(out.end(), from, settled.end());
   st.ordered_version = st.points.version();
   st.ordered_dir = st.frame_dir;
   st.ordered_origin = st.frame_origin;
-  return st.ordered;
+  return out;
 }
 
 double RoadworkAggregator::extent(const ObjectState& st) const {
@@ -423,7 +448,18 @@ void RoadworkAggregator::rebuild(Site& site) {
       if (old && st.settled_version == st.points.version() && st.settled_full == full) ++still_settled;
       else cache_ok = false;
     }
-    if (!old) live_points_.insert(live_points_.end(), ro.points_world.begin(), ro.points_world.end());
+    if (!old) {
+      // A long live member: the hull of its settled part stands for that part's points.
+      const size_t anchored = full ? st.points.settled_size() : 0;
+      if (anchored > 0) {
+        const Polyline& pts = st.points.points();
+        const Polyline& sh = st.points.settled_hull();
+        live_points_.insert(live_points_.end(), sh.begin(), sh.end());
+        live_points_.insert(live_points_.end(), pts.begin() + static_cast<long>(anchored), pts.end());
+      } else {
+        live_points_.insert(live_points_.end(), ro.points_world.begin(), ro.points_world.end());
+      }
+    }
     else if (st.settled_site != site.id) settling_.push_back(i);
     if (st.class_id >= 0 && st.class_id < kNumClasses) ++r.class_counts[st.class_id];
     r.first_seen = std::min(r.first_seen, st.first_seen);

@@ -105,6 +105,8 @@ class RoadworkAggregator {
     mutable Polyline ordered;
     mutable unsigned ordered_version = ~0u;
     mutable Vec2 ordered_dir{0, 0}, ordered_origin{0, 0};
+    mutable Polyline ordered_settled;  // its settled points in that order ...
+    mutable size_t ordered_settled_n = 0;  // ... the first this many of them
     // In the settled part of its site's hull (Site::settled_hull), with these points.
     std::uint64_t settled_site = 0;
     unsigned settled_version = 0;
@@ -161,6 +163,7 @@ class RoadworkAggregator {
   std::unordered_map<std::uint32_t, std::uint32_t> fused_into_;      // this firing: key -> survivor
   std::vector<size_t> order_;
   Polyline live_points_, settling_points_;  // scratch of rebuild
+  mutable Polyline rest_;                   // scratch of ordered_points
   std::vector<size_t> settling_;
   std::vector<char> full_;  // per member: all its points in the outline (else its later point)
 };

@@ -225,10 +225,12 @@ struct SiteMeasure {
 inline SiteMeasure measure_site(const Polyline& pts) {
   SiteMeasure m;
   if (pts.empty()) return m;
+  double best = 0.0;  // squared: one root at the end, not one per point
   for (size_t i = 1; i < pts.size(); ++i) {
-    const double d = (pts[i] - pts[0]).norm();
-    if (d > m.length) { m.length = d; m.far_index = i; }
+    const double d2 = (pts[i] - pts[0]).squaredNorm();
+    if (d2 > best) { best = d2; m.far_index = i; }
   }
+  m.length = std::sqrt(best);
   if (m.length <= 0.0) return m;
   const Vec2 axis = (pts[m.far_index] - pts[0]) / m.length;
   for (size_t i = 0; i < pts.size(); ++i) {
