@@ -190,6 +190,8 @@ struct GraphRunner::Impl {
   std::vector<std::string> collect;
   std::string out_dir;
   bool made_out_dir = false;  // by the harness: removed with the runner
+  bool realtime = false;
+  double speed = 0.0;
   core::RunOutcome outcome;
 };
 
@@ -214,6 +216,11 @@ GraphRunner& GraphRunner::out_dir(const std::string& dir) {
   return *this;
 }
 const std::string& GraphRunner::out_dir() const { return impl_->out_dir; }
+GraphRunner& GraphRunner::realtime(double speed) {
+  impl_->realtime = true;
+  impl_->speed = speed;
+  return *this;
+}
 
 Status GraphRunner::run() {
   core::Registry registry;
@@ -225,6 +232,10 @@ Status GraphRunner::run() {
   req.out_dir = impl_->out_dir;
   req.collect = impl_->collect;
   req.log_level = LogLevel::kWarning;
+  if (impl_->realtime) {
+    req.mode = core::Mode::kRealtime;
+    req.speed = impl_->speed;
+  }
   impl_->outcome = core::run_graph(req, registry);
   for (const auto& s : impl_->collect)
     if (impl_->outcome.diags.empty() && impl_->outcome.collected[s].empty()) {

@@ -91,7 +91,11 @@ class GraphRunner {
   GraphRunner& out_dir(const std::string& dir);
   const std::string& out_dir() const;
 
-  // Validates and runs the graph in deterministic mode.
+  // Run in real-time mode instead (threads, bounded queues; `speed` x real time, 0 = unpaced):
+  // for graphs with live sources, such as DDS subscribers, which deterministic mode refuses.
+  GraphRunner& realtime(double speed = 0.0);
+
+  // Validates and runs the graph, deterministic unless realtime() was called.
   Status run();
   // All validation diagnostics / the runtime error, one per line.
   std::string errors() const;

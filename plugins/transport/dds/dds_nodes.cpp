@@ -1,0 +1,282 @@
+// Fast DDS transport nodes (docs/ros2.md). Each pairs one SDK port type with one ROS 2 message:
+//   dds.odometry_in    nav_msgs/Odometry on a topic  ->  ODOMETRY
+//   dds.odometry_out   ODOMETRY                      ->  nav_msgs/Odometry
+//   dds.gnss_in        sensor_msgs/NavSatFix         ->  GNSS_FIX
+//   dds.gnss_out       GNSS_FIX                      ->  sensor_msgs/NavSatFix
+// Topic names are ROS 2 names ("/odom"), sent as the DDS topic "rt/odom" with the ROS 2 type
+// name, so a ROS 2 node on the same domain talks to these without ROS installed here.
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <roadwork/plugin.h>
+
+#include "nav_msgs/msg/OdometryPubSubTypes.h"
+#include "participant.h"
+#include "ros2_convert.h"
+#include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
+
+namespace {
+
+using roadwork::Context;
+using roadwork::Contract;
+using roadwork::OpenContext;
+using roadwork::Status;
+using roadwork::Timestamp;
+namespace fdds = eprosima::fastdds::dds;
+
+struct OdometryWire {
+  using Sdk = roadwork::Odometry;
+  using Ros = nav_msgs::msg::dds_::Odometry_;
+  using PubSub = nav_msgs::msg::dds_::Odometry_PubSubType;
+  static constexpr const char* kPort = "ODOM";
+  static constexpr const char* kTopic = "/odom";
+  static constexpr const char* kFrame = "odom";
+  static Ros to_ros(const Sdk& v, Timestamp t, const std::string& frame, const std::string& child) {
+    return roadwork::dds::to_ros(v, t, frame, child);
+  }
+};
+
+struct GnssWire {
+  using Sdk = roadwork::GnssFix;
+  using Ros = sensor_msgs::msg::dds_::NavSatFix_;
+  using PubSub = sensor_msgs::msg::dds_::NavSatFix_PubSubType;
+  static constexpr const char* kPort = "FIX";
+  static constexpr const char* kTopic = "/fix";
+  static constexpr const char* kFrame = "gnss";
+  static Ros to_ros(const Sdk& v, Timestamp t, const std::string& frame, const std::string&) {
+    return roadwork::dds::to_ros(v, t, frame);
+  }
+};
+
+// "/odom" -> "rt/odom"; a name that already carries the prefix is kept.
+std::string dds_topic(const std::string& ros_name) {
+  if (ros_name.rfind("rt/", 0) == 0) return ros_name;
+  return "rt/" + (ros_name.rfind('/', 0) == 0 ? ros_name.substr(1) : ros_name);
+}
+
+void common_options(Contract& c, const char* topic) {
+  c.option_int("domain", 0).range(0, 232).describe("DDS domain id (ROS_DOMAIN_ID)");
+  c.option_string("topic", topic).describe("ROS 2 topic name; sent as the DDS topic rt/<name>");
+  c.option_string("transport", "default").one_of({"default", "loopback", "shm"}).describe(
+      "default: Fast DDS's own (UDP and shared memory, as ROS 2 uses); loopback: 127.0.0.1 only; "
+      "shm: shared memory only");
+  c.option_bool("reliable", true).describe("reliable delivery; false: best effort (sensor QoS)");
+  c.option_int("depth", 10).range(1, 100000).describe("keep-last history depth");
+  c.option_bool("transient_local", false).describe("late joiners get the last `depth` samples");
+}
+
+struct Entities {
+  std::shared_ptr<roadwork::dds::Participant> participant;
+  fdds::Topic* topic = nullptr;
+  std::string topic_name;
+  roadwork::dds::QosChoice qos;
+};
+
+template <class Wire>
+Status make_entities(OpenContext& ctx, Entities* e) {
+  const auto& o = ctx.options();
+  roadwork::dds::TransportKind transport;
+  if (!roadwork::dds::parse_transport(o.get_string("transport"), &transport))
+    return Status::invalid("transport: expected default, loopback or shm");
+  std::string error;
+  e->participant = roadwork::dds::Participant::create(static_cast<int>(o.get_int("domain")), transport,
+                                                      std::string(ctx.node_name()), &error);
+  if (!e->participant) return Status::precondition(error);
+  fdds::TypeSupport type(new typename Wire::PubSub());
+  if (type.register_type(e->participant->get()) != ReturnCode_t::RETCODE_OK)
+    return Status::internal("cannot register the DDS type " + type.get_type_name());
+  e->topic_name = dds_topic(o.get_string("topic"));
+  e->topic = e->participant->get()->create_topic(e->topic_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (!e->topic) return Status::internal("cannot create the DDS topic " + e->topic_name);
+  e->qos.reliable = o.get_bool("reliable");
+  e->qos.depth = static_cast<int>(o.get_int("depth"));
+  e->qos.transient_local = o.get_bool("transient_local");
+  return Status::ok();
+}
+
+// Subscriber: a live source. Samples arrive on Fast DDS's thread and wait in a bounded queue;
+// each poll emits the next one in order of its header stamp.
+template <class Wire>
+class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
+ public:
+  static void contract(Contract& c) {
+    c.source(/*live=*/true);
+    c.output<typename Wire::Sdk>(Wire::kPort).describe("one packet per message, stamped with its header.stamp");
+    common_options(c, Wire::kTopic);
+    c.option_double("idle_timeout_s", 0.0).at_least(0).describe(
+        "finish when no message has arrived for this long (s); 0: run until stopped");
+    c.option_int("max_messages", 0).at_least(0).describe("finish after this many messages; 0: no limit");
+    c.option_int("queue", 256).range(1, 1000000).describe(
+        "messages waiting to be emitted at most; beyond it the oldest is dropped and counted");
+  }
+
+  Status open(OpenContext& ctx) override {
+    if (Status s = make_entities<Wire>(ctx, &e_); !s.is_ok()) return s;
+    const auto& o = ctx.options();
+    idle_timeout_ = o.get_double("idle_timeout_s");
+    max_messages_ = o.get_int("max_messages");
+    queue_limit_ = static_cast<size_t>(o.get_int("queue"));
+    subscriber_ = e_.participant->get()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (!subscriber_) return Status::internal("cannot create a DDS subscriber");
+    reader_ = subscriber_->create_datareader(e_.topic, roadwork::dds::reader_qos(e_.qos), this);
+    if (!reader_) return Status::internal("cannot create a DDS reader on " + e_.topic_name);
+    last_arrival_ = std::chrono::steady_clock::now();
+    return Status::ok();
+  }
+
+  Status process(Context& ctx) override {
+    typename Wire::Ros msg;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait_for(lock, std::chrono::milliseconds(50), [&] { return !queue_.empty(); });
+      if (queue_.empty()) {
+        const double idle = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_arrival_).count();
+        if (idle_timeout_ > 0 && idle > idle_timeout_) ctx.finish();
+        return Status::ok();
+      }
+      msg = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    ++received_;
+    typename Wire::Sdk value;
+    Timestamp t = 0;
+    std::string why;
+    if (!roadwork::dds::from_ros(msg, &value, &t, &why)) {
+      if (rejected_++ == 0) first_rejection_ = why;
+    } else if (emitted_ > 0 && t <= last_stamp_) {
+      ++out_of_order_;  // the port's timestamps must not decrease
+    } else {
+      ctx.emit(Wire::kPort, t, std::move(value));
+      last_stamp_ = t;
+      ++emitted_;
+    }
+    if (max_messages_ > 0 && received_ >= max_messages_) ctx.finish();
+    return Status::ok();
+  }
+
+  Status close(Context& ctx) override {
+    if (reader_) subscriber_->delete_datareader(reader_);
+    reader_ = nullptr;
+    std::string line = e_.topic_name + ": " + std::to_string(received_) + " received, " + std::to_string(emitted_) +
+                       " emitted";
+    if (rejected_) line += ", " + std::to_string(rejected_) + " refused (first: " + first_rejection_ + ")";
+    if (out_of_order_) line += ", " + std::to_string(out_of_order_) + " out of stamp order";
+    if (dropped_) line += ", " + std::to_string(dropped_) + " dropped (queue full)";
+    ctx.log(rejected_ || out_of_order_ || dropped_ ? roadwork::LogLevel::kWarning : roadwork::LogLevel::kInfo, line);
+    return Status::ok();
+  }
+
+ private:
+  void on_data_available(fdds::DataReader* reader) override {
+    typename Wire::Ros msg;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&msg, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (queue_.size() >= queue_limit_) {
+        queue_.pop_front();
+        ++dropped_;
+      }
+      queue_.push_back(msg);
+      last_arrival_ = std::chrono::steady_clock::now();
+    }
+    cv_.notify_one();
+  }
+
+  Entities e_;
+  fdds::Subscriber* subscriber_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<typename Wire::Ros> queue_;
+  std::chrono::steady_clock::time_point last_arrival_;
+  size_t queue_limit_ = 256;
+  double idle_timeout_ = 0.0;
+  std::int64_t max_messages_ = 0, received_ = 0, emitted_ = 0, rejected_ = 0, out_of_order_ = 0, dropped_ = 0;
+  Timestamp last_stamp_ = 0;
+  std::string first_rejection_;
+};
+
+// Publisher: every packet of the input port as one message.
+template <class Wire>
+class TopicOut : public roadwork::Node {
+ public:
+  static void contract(Contract& c) {
+    c.input<typename Wire::Sdk>(Wire::kPort).describe("each packet is published, header.stamp its timestamp");
+    common_options(c, Wire::kTopic);
+    c.option_string("frame_id", Wire::kFrame).describe("header.frame_id");
+    c.option_string("child_frame_id", "base_link").describe("child_frame_id (odometry)");
+    c.option_int("wait_for_readers", 0).range(0, 1000).describe(
+        "before the first message, wait (up to 10 s) until this many readers have matched: what is "
+        "written before a reader matches is lost to it unless both ends are transient_local");
+  }
+
+  Status open(OpenContext& ctx) override {
+    if (Status s = make_entities<Wire>(ctx, &e_); !s.is_ok()) return s;
+    frame_ = ctx.options().get_string("frame_id");
+    child_ = ctx.options().get_string("child_frame_id");
+    publisher_ = e_.participant->get()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    if (!publisher_) return Status::internal("cannot create a DDS publisher");
+    writer_ = publisher_->create_datawriter(e_.topic, roadwork::dds::writer_qos(e_.qos));
+    if (!writer_) return Status::internal("cannot create a DDS writer on " + e_.topic_name);
+    const auto want = ctx.options().get_int("wait_for_readers");
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    fdds::PublicationMatchedStatus st;
+    while (want > 0 && std::chrono::steady_clock::now() < end) {
+      if (writer_->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count >= want) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (want > 0 && st.current_count < want)
+      ctx.log(roadwork::LogLevel::kWarning, e_.topic_name + ": " + std::to_string(st.current_count) + " of " +
+                                                std::to_string(want) + " readers matched after 10 s; publishing anyway");
+    return Status::ok();
+  }
+
+  Status process(Context& ctx) override {
+    const auto* v = ctx.get<typename Wire::Sdk>(Wire::kPort);
+    if (!v) return Status::ok();
+    typename Wire::Ros msg = Wire::to_ros(*v, ctx.timestamp(), frame_, child_);
+    if (!writer_->write(&msg)) return Status::internal("DDS write failed on " + e_.topic_name, Wire::kPort);
+    return Status::ok();
+  }
+
+  Status close(Context&) override {
+    // A reliable writer waits (up to 2 s) for its readers to acknowledge what it sent: the last
+    // messages of a run must not go down with the writer.
+    if (writer_ && e_.qos.reliable) writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    if (writer_) publisher_->delete_datawriter(writer_);
+    writer_ = nullptr;
+    return Status::ok();
+  }
+
+ private:
+  Entities e_;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  std::string frame_, child_;
+};
+
+}  // namespace
+
+ROADWORK_PLUGIN("roadwork_transport_dds", "0.1.0",
+                roadwork::node_type<TopicIn<OdometryWire>>("dds.odometry_in", roadwork::kind::kSensor,
+                                                           "nav_msgs/Odometry from a DDS topic"),
+                roadwork::node_type<TopicOut<OdometryWire>>("dds.odometry_out", roadwork::kind::kOutput,
+                                                            "Odometry to a DDS topic as nav_msgs/Odometry"),
+                roadwork::node_type<TopicIn<GnssWire>>("dds.gnss_in", roadwork::kind::kSensor,
+                                                       "sensor_msgs/NavSatFix from a DDS topic"),
+                roadwork::node_type<TopicOut<GnssWire>>("dds.gnss_out", roadwork::kind::kOutput,
+                                                        "GNSS fixes to a DDS topic as sensor_msgs/NavSatFix"))

@@ -1,0 +1,75 @@
+#include "participant.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+namespace roadwork::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastdds::rtps;
+
+bool parse_transport(const std::string& text, TransportKind* out) {
+  if (text == "default") *out = TransportKind::kDefault;
+  else if (text == "loopback") *out = TransportKind::kLoopback;
+  else if (text == "shm") *out = TransportKind::kSharedMemory;
+  else return false;
+  return true;
+}
+
+std::shared_ptr<Participant> Participant::create(int domain, TransportKind transport, const std::string& name,
+                                                 std::string* error) {
+  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+  qos.name(name);
+  if (transport == TransportKind::kLoopback) {
+    // UDP bound to 127.0.0.1 only; discovery by unicast to the well-known ports of the first
+    // participants on 127.0.0.1, since multicast does not travel on the loopback interface.
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    qos.transport().use_builtin_transports = false;
+    qos.transport().user_transports.push_back(udp);
+    eprosima::fastrtps::rtps::Locator_t peer;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
+    qos.wire_protocol().builtin.initialPeersList.push_back(peer);
+    eprosima::fastrtps::rtps::Locator_t local;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(local, 127, 0, 0, 1);
+    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(local);
+    qos.wire_protocol().default_unicast_locator_list.push_back(local);
+  } else if (transport == TransportKind::kSharedMemory) {
+    qos.transport().use_builtin_transports = false;
+    qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  }
+  fdds::DomainParticipant* p = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
+  if (!p) {
+    *error = "Fast DDS could not create a participant on domain " + std::to_string(domain);
+    return nullptr;
+  }
+  return std::shared_ptr<Participant>(new Participant(p));
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::DataWriterQos writer_qos(const QosChoice& q) {
+  fdds::DataWriterQos w = fdds::DATAWRITER_QOS_DEFAULT;
+  w.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  w.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  w.history().depth = q.depth;
+  w.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  return w;
+}
+
+fdds::DataReaderQos reader_qos(const QosChoice& q) {
+  fdds::DataReaderQos r = fdds::DATAREADER_QOS_DEFAULT;
+  r.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  r.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  r.history().depth = q.depth;
+  r.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  return r;
+}
+
+}  // namespace roadwork::dds

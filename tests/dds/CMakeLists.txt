@@ -1,0 +1,7 @@
+# DDS transport tests (label dds): loopback only, each test process on its own domain id.
+if(NOT TARGET roadwork_dds)
+  return()
+endif()
+roadwork_add_test(dds_transport_test LABEL dds
+  SOURCES ros2_convert_test.cpp odometry_topics_test.cpp
+  LIBRARIES roadwork_dds)

@@ -1,0 +1,163 @@
+// A graph between two ROS 2 peers made with the bare Fast DDS API (the generated types and the
+// plain DDS calls, none of the project's transport code): nav_msgs/Odometry built field by field
+// is published on rt/vehicle/odom, goes through dds.odometry_in -> dds.odometry_out
+// (tests/dds/graphs/odometry_relay.yaml) and is read back on rt/roadwork/odom. Loopback only.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <cmath>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <roadwork/messages.h>
+#include <roadwork/testing.h>
+
+#include "nav_msgs/msg/OdometryPubSubTypes.h"
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using Odom = nav_msgs::msg::dds_::Odometry_;
+
+// A participant on 127.0.0.1 only, configured by hand as a third party would.
+fdds::DomainParticipant* loopback_participant(int domain) {
+  fdds::DomainParticipantQos qos;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  qos.transport().use_builtin_transports = false;
+  qos.transport().user_transports.push_back(udp);
+  eprosima::fastrtps::rtps::Locator_t local;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(local, 127, 0, 0, 1);
+  qos.wire_protocol().builtin.initialPeersList.push_back(local);
+  qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(local);
+  qos.wire_protocol().default_unicast_locator_list.push_back(local);
+  return fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
+}
+
+Odom message(int i) {
+  Odom m;
+  m.header().stamp().sec(100 + i / 10);
+  m.header().stamp().nanosec(static_cast<std::uint32_t>((i % 10) * 100000000));
+  m.header().frame_id("odom");
+  m.child_frame_id("base_link");
+  m.pose().pose().position().x(1.5 * i);
+  m.pose().pose().position().y(-0.25 * i);
+  const double yaw = 0.1 * i;
+  m.pose().pose().orientation().z(std::sin(0.5 * yaw));
+  m.pose().pose().orientation().w(std::cos(0.5 * yaw));
+  m.twist().twist().linear().x(10.0 + i);
+  m.twist().twist().angular().z(0.01 * i);
+  return m;
+}
+
+bool wait_for(const std::function<bool()>& ok, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (ok()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return ok();
+}
+
+TEST(DdsOdometry, ABareRos2PeerFeedsTheGraphAndReadsWhatItPublishes) {
+  const int domain = 100 + static_cast<int>(getpid() % 100);
+  constexpr int kCount = 10;
+  fdds::DomainParticipant* peer = loopback_participant(domain);
+  ASSERT_NE(peer, nullptr);
+  fdds::TypeSupport type(new nav_msgs::msg::dds_::Odometry_PubSubType());
+  ASSERT_EQ(type.get_type_name(), "nav_msgs::msg::dds_::Odometry_");  // the ROS 2 type name
+  type.register_type(peer);
+  fdds::Topic* in_topic = peer->create_topic("rt/vehicle/odom", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* out_topic = peer->create_topic("rt/roadwork/odom", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Publisher* pub = peer->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::Subscriber* sub = peer->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  // Matching is seen by each side on its own: the first messages may leave before the graph's
+  // reader knows this writer. Transient-local durability on both ends delivers them anyway.
+  wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  wq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  rq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  fdds::DataWriter* writer = pub->create_datawriter(in_topic, wq);
+  fdds::DataReader* reader = sub->create_datareader(out_topic, rq);
+  ASSERT_TRUE(writer && reader);
+
+  // The peer publishes once the graph's reader has matched, one message every 20 ms.
+  std::atomic<bool> sent_all{false};
+  std::thread publisher([&] {
+    fdds::PublicationMatchedStatus st;
+    wait_for([&] { return writer->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count > 0; }, 15);
+    for (int i = 0; i < kCount; ++i) {
+      Odom m = message(i);
+      writer->write(&m);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    sent_all = true;
+  });
+
+  roadwork::testing::GraphRunner g("tests/dds/graphs/odometry_relay.yaml");
+  g.set("domain", std::to_string(domain)).set("count", std::to_string(kCount)).set("transient_local", "true");
+  g.collect("odom").realtime();
+  const roadwork::Status st = g.run();
+  publisher.join();
+  ASSERT_TRUE(st.is_ok()) << g.errors();
+  EXPECT_TRUE(sent_all);
+
+  // What the graph received, converted to the SDK's odometry.
+  const auto got = g.packets_as<roadwork::Odometry>("odom");
+  ASSERT_EQ(got.size(), static_cast<size_t>(kCount));
+  const auto& packets = g.packets("odom");
+  for (int i = 0; i < kCount; ++i) {
+    EXPECT_EQ(packets[i].timestamp(), (100 + i / 10) * 1000000000LL + (i % 10) * 100000000LL);
+    EXPECT_DOUBLE_EQ(got[i]->pose.x, 1.5 * i);
+    EXPECT_DOUBLE_EQ(got[i]->pose.y, -0.25 * i);
+    EXPECT_NEAR(got[i]->pose.yaw, 0.1 * i, 1e-12);
+    EXPECT_DOUBLE_EQ(got[i]->speed, 10.0 + i);
+    EXPECT_DOUBLE_EQ(got[i]->yaw_rate, 0.01 * i);
+  }
+
+  // And what the graph published, read back as a ROS 2 subscriber would.
+  std::vector<Odom> back;
+  wait_for([&] {
+    Odom m;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) back.push_back(m);
+    return back.size() >= static_cast<size_t>(kCount);
+  }, 10);
+  ASSERT_EQ(back.size(), static_cast<size_t>(kCount));
+  for (int i = 0; i < kCount; ++i) {
+    const Odom want = message(i);
+    EXPECT_EQ(back[i].header().stamp().sec(), want.header().stamp().sec());
+    EXPECT_EQ(back[i].header().stamp().nanosec(), want.header().stamp().nanosec());
+    EXPECT_EQ(back[i].header().frame_id(), "map");
+    EXPECT_EQ(back[i].child_frame_id(), "base_link");
+    EXPECT_DOUBLE_EQ(back[i].pose().pose().position().x(), 1.5 * i);
+    EXPECT_NEAR(back[i].pose().pose().orientation().z(), want.pose().pose().orientation().z(), 1e-12);
+    EXPECT_NEAR(back[i].pose().pose().orientation().w(), want.pose().pose().orientation().w(), 1e-12);
+    EXPECT_DOUBLE_EQ(back[i].twist().twist().linear().x(), 10.0 + i);
+  }
+  peer->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(peer);
+}
+
+}  // namespace
