@@ -64,8 +64,12 @@ step "point the installed roadwork at it with a plugin-path file"
 export ROADWORK_CONFIG_DIR="$tmp/config"
 mkdir -p "$ROADWORK_CONFIG_DIR"
 echo "$tmp/acme/lib/roadwork/plugins   # ACME's plugins" > "$ROADWORK_CONFIG_DIR/plugin-path"
-"$tmp/prefix/bin/roadwork" plugins acme.match_recorder | grep -q "MATCHES" || fail "acme.match_recorder not found"
-"$tmp/prefix/bin/roadwork" plugins | grep -q "example.counter" || fail "the installed plugins do not load"
+# Whole listings into variables first: `grep -q` quits at its first match, and under pipefail the
+# writer's SIGPIPE would fail the pipeline once the listing outgrows the pipe.
+described=$("$tmp/prefix/bin/roadwork" plugins acme.match_recorder)
+grep -q "MATCHES" <<<"$described" || fail "acme.match_recorder not found"
+listed=$("$tmp/prefix/bin/roadwork" plugins)
+grep -q "example.counter" <<<"$listed" || fail "the installed plugins do not load"
 
 step "the example's own graph"
 "$tmp/prefix/bin/roadwork" run "$src/examples/out_of_tree_plugin/graph.yaml" --out "$tmp/out" --quiet
@@ -82,7 +86,8 @@ cat >> "$tmp/mine/with_recorder.yaml" <<'EOF'
     type: acme.match_recorder
     inputs: {MATCHES: matches, ODOM: odom}
 EOF
-"$tmp/prefix/bin/roadwork" graph streams "$tmp/mine/with_recorder.yaml" | grep -q "recorder.MATCHES (sync)" \
+streams=$("$tmp/prefix/bin/roadwork" graph streams "$tmp/mine/with_recorder.yaml")
+grep -q "recorder.MATCHES (sync)" <<<"$streams" \
   || fail "graph streams does not show the recorder on 'matches'"
 (cd "$tmp/mine" && "$tmp/prefix/bin/roadwork" run with_recorder.yaml --set render=false --set video= \
   --out "$tmp/mine/out" --quiet) || fail "the copied graph did not run"

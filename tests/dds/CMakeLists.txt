@@ -4,4 +4,10 @@ if(NOT TARGET roadwork_dds)
 endif()
 roadwork_add_test(dds_transport_test LABEL dds
   SOURCES ros2_convert_test.cpp odometry_topics_test.cpp
-  LIBRARIES roadwork_dds)
+  LIBRARIES roadwork_dds opencv_imgcodecs)
+
+if(TARGET roadwork_rosbag2)
+  roadwork_add_test(dds_bag_test LABEL dds
+    SOURCES bag_test.cpp
+    LIBRARIES roadwork_rosbag2 sqlite3)
+endif()

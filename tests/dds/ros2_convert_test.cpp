@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "ros2_convert.h"
 
 namespace {
@@ -94,6 +96,122 @@ TEST(Ros2Convert, NavSatFixNeedsAFixAndGivesTheHorizontalSigma) {
   m.status().status(0);
   m.latitude(123.0);
   EXPECT_FALSE(from_ros(m, &g, &t, &why));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Ros2Convert, AnImageShorterThanStepTimesHeightIsRefused) {
+  sensor_msgs::msg::dds_::Image_ m;
+  m.header().stamp().sec(1);
+  m.width(4);
+  m.height(3);
+  m.encoding("bgr8");
+  m.step(12);
+  m.data(std::vector<std::uint8_t>(35, 7));  // one byte short of 12 x 3
+  roadwork::Image im;
+  roadwork::Timestamp t = 0;
+  std::string why;
+  EXPECT_FALSE(roadwork::dds::from_ros(m, &im, &t, &why));
+  EXPECT_NE(why.find("step x height"), std::string::npos) << why;
+  m.data().push_back(7);
+  ASSERT_TRUE(roadwork::dds::from_ros(m, &im, &t, &why)) << why;
+  EXPECT_EQ(im.data.size(), 36u);
+  m.step(11);  // less than width x 3
+  EXPECT_FALSE(roadwork::dds::from_ros(m, &im, &t, &why));
+  m.step(12);
+  m.encoding("yuv422");
+  EXPECT_FALSE(roadwork::dds::from_ros(m, &im, &t, &why));
+  EXPECT_NE(why.find("yuv422"), std::string::npos);
+}
+
+TEST(Ros2Convert, ACompressedImageDecodesToBgr8) {
+  cv::Mat img(6, 8, CV_8UC3, cv::Scalar(10, 200, 30));
+  std::vector<std::uint8_t> png;
+  ASSERT_TRUE(cv::imencode(".png", img, png));
+  sensor_msgs::msg::dds_::CompressedImage_ m;
+  m.header().stamp().sec(2);
+  m.format("bgr8; png compressed bgr8");
+  m.data(png);
+  roadwork::Image im;
+  roadwork::Timestamp t = 0;
+  std::string why;
+  ASSERT_TRUE(roadwork::dds::from_ros(m, &im, &t, &why)) << why;
+  EXPECT_EQ(im.width, 8);
+  EXPECT_EQ(im.height, 6);
+  EXPECT_EQ(im.encoding, "bgr8");
+  EXPECT_EQ(im.data[1], 200);
+  m.data(std::vector<std::uint8_t>(png.begin(), png.begin() + 10));  // truncated
+  EXPECT_FALSE(roadwork::dds::from_ros(m, &im, &t, &why));
+  m.format("theora");
+  EXPECT_FALSE(roadwork::dds::from_ros(m, &im, &t, &why));
+}
+
+TEST(Ros2Convert, CameraInfoTakesKAndDAndTheMountGiven) {
+  roadwork::CameraInfo c;
+  c.width = 1820;
+  c.height = 940;
+  c.fx = 1580, c.fy = 1581, c.cx = 910, c.cy = 470;
+  c.distortion = {{-0.1, 0.02, 0.001, 0.002, 0.0}};
+  const auto m = roadwork::dds::to_ros(c, 5, "camera");
+  EXPECT_EQ(m.distortion_model(), "plumb_bob");
+  EXPECT_DOUBLE_EQ(m.k()[4], 1581);
+  roadwork::CameraInfo mount, back;
+  mount.position = roadwork::Vec3(1.6, 0, 1.4);
+  mount.pitch = 0.03;
+  roadwork::Timestamp t = 0;
+  std::string why;
+  ASSERT_TRUE(roadwork::dds::from_ros(m, mount, &back, &t, &why)) << why;
+  EXPECT_DOUBLE_EQ(back.fy, 1581);
+  EXPECT_DOUBLE_EQ(back.cx, 910);
+  EXPECT_DOUBLE_EQ(back.distortion[3], 0.002);
+  EXPECT_DOUBLE_EQ(back.position.z(), 1.4);
+  EXPECT_DOUBLE_EQ(back.pitch, 0.03);
+}
+
+TEST(Ros2Convert, LidarObjectsAndRoadworksGoThereAndBackExactly) {
+  roadwork::LidarObjects o;
+  o.scan_number = 42;
+  roadwork::LidarObject lo;
+  lo.id = 7;
+  lo.contour = {roadwork::Vec2(10.125, -2.5), roadwork::Vec2(10.5, -2.75)};
+  lo.size = roadwork::Vec2(0.4, 0.3);
+  lo.classification = 1;
+  lo.age = 9;
+  o.objects.push_back(lo);
+  roadwork::LidarObjects o2;
+  roadwork::Timestamp t = 0;
+  std::string why;
+  ASSERT_TRUE(roadwork::dds::from_ros(roadwork::dds::to_ros(o, 123456789), &o2, &t, &why)) << why;
+  EXPECT_EQ(t, 123456789);
+  ASSERT_EQ(o2.objects.size(), 1u);
+  EXPECT_EQ(o2.objects[0].contour, lo.contour);
+  EXPECT_EQ(o2.objects[0].age, 9u);
+  EXPECT_EQ(o2.scan_number, 42u);
+
+  roadwork::Roadworks r;
+  roadwork::Roadwork w;
+  w.id = 3;
+  w.hull_world = {roadwork::Vec2(0, 0), roadwork::Vec2(30, 0), roadwork::Vec2(30, -3)};
+  w.outline_world = w.hull_world;
+  w.class_counts = {{4, 0, 2, 0}};
+  w.finished = true;
+  w.close_reason = "distance";
+  w.has_origin = true;
+  w.origin = roadwork::GeoOrigin{52.4772, 13.4351, 40.0};
+  r.sites.push_back(w);
+  const auto m = roadwork::dds::to_ros(r, 77);
+  ASSERT_EQ(m.sites()[0].hull_utm().size(), 3u);
+  EXPECT_EQ(m.sites()[0].utm_zone(), 33);
+  EXPECT_GT(m.sites()[0].hull_utm()[0].y(), 5.8e6);  // a northing, in double
+  roadwork::Roadworks r2;
+  ASSERT_TRUE(roadwork::dds::from_ros(m, &r2, &t, &why)) << why;
+  ASSERT_EQ(r2.sites.size(), 1u);
+  EXPECT_EQ(r2.sites[0].hull_world, w.hull_world);
+  EXPECT_EQ(r2.sites[0].class_counts, w.class_counts);
+  EXPECT_EQ(r2.sites[0].close_reason, "distance");
+  EXPECT_DOUBLE_EQ(r2.sites[0].origin.latitude, 52.4772);
 }
 
 }  // namespace

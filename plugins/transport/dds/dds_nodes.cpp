@@ -1,8 +1,5 @@
-// Fast DDS transport nodes (docs/ros2.md). Each pairs one SDK port type with one ROS 2 message:
-//   dds.odometry_in    nav_msgs/Odometry on a topic  ->  ODOMETRY
-//   dds.odometry_out   ODOMETRY                      ->  nav_msgs/Odometry
-//   dds.gnss_in        sensor_msgs/NavSatFix         ->  GNSS_FIX
-//   dds.gnss_out       GNSS_FIX                      ->  sensor_msgs/NavSatFix
+// Fast DDS transport nodes (docs/ros2.md). Each pairs one SDK port type with one ROS 2 message
+// (the table at the end): dds.<type>_in subscribes and emits, dds.<type>_out publishes its input.
 // Topic names are ROS 2 names ("/odom"), sent as the DDS topic "rt/odom" with the ROS 2 type
 // name, so a ROS 2 node on the same domain talks to these without ROS installed here.
 #include <chrono>
@@ -23,10 +20,8 @@
 
 #include <roadwork/plugin.h>
 
-#include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "participant.h"
-#include "ros2_convert.h"
-#include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
+#include "wires.h"
 
 namespace {
 
@@ -36,30 +31,7 @@ using roadwork::OpenContext;
 using roadwork::Status;
 using roadwork::Timestamp;
 namespace fdds = eprosima::fastdds::dds;
-
-struct OdometryWire {
-  using Sdk = roadwork::Odometry;
-  using Ros = nav_msgs::msg::dds_::Odometry_;
-  using PubSub = nav_msgs::msg::dds_::Odometry_PubSubType;
-  static constexpr const char* kPort = "ODOM";
-  static constexpr const char* kTopic = "/odom";
-  static constexpr const char* kFrame = "odom";
-  static Ros to_ros(const Sdk& v, Timestamp t, const std::string& frame, const std::string& child) {
-    return roadwork::dds::to_ros(v, t, frame, child);
-  }
-};
-
-struct GnssWire {
-  using Sdk = roadwork::GnssFix;
-  using Ros = sensor_msgs::msg::dds_::NavSatFix_;
-  using PubSub = sensor_msgs::msg::dds_::NavSatFix_PubSubType;
-  static constexpr const char* kPort = "FIX";
-  static constexpr const char* kTopic = "/fix";
-  static constexpr const char* kFrame = "gnss";
-  static Ros to_ros(const Sdk& v, Timestamp t, const std::string& frame, const std::string&) {
-    return roadwork::dds::to_ros(v, t, frame);
-  }
-};
+using namespace roadwork::dds::wire;
 
 // "/odom" -> "rt/odom"; a name that already carries the prefix is kept.
 std::string dds_topic(const std::string& ros_name) {
@@ -67,7 +39,7 @@ std::string dds_topic(const std::string& ros_name) {
   return "rt/" + (ros_name.rfind('/', 0) == 0 ? ros_name.substr(1) : ros_name);
 }
 
-void common_options(Contract& c, const char* topic) {
+void common_options(Contract& c, const char* topic, bool latched) {
   c.option_int("domain", 0).range(0, 232).describe("DDS domain id (ROS_DOMAIN_ID)");
   c.option_string("topic", topic).describe("ROS 2 topic name; sent as the DDS topic rt/<name>");
   c.option_string("transport", "default").one_of({"default", "loopback", "shm"}).describe(
@@ -75,7 +47,7 @@ void common_options(Contract& c, const char* topic) {
       "shm: shared memory only");
   c.option_bool("reliable", true).describe("reliable delivery; false: best effort (sensor QoS)");
   c.option_int("depth", 10).range(1, 100000).describe("keep-last history depth");
-  c.option_bool("transient_local", false).describe("late joiners get the last `depth` samples");
+  c.option_bool("transient_local", latched).describe("late joiners get the last `depth` samples");
 }
 
 struct Entities {
@@ -115,7 +87,8 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
   static void contract(Contract& c) {
     c.source(/*live=*/true);
     c.output<typename Wire::Sdk>(Wire::kPort).describe("one packet per message, stamped with its header.stamp");
-    common_options(c, Wire::kTopic);
+    common_options(c, Wire::kTopic, Wire::kLatched);
+    Wire::Config::in_options(c);
     c.option_double("idle_timeout_s", 0.0).at_least(0).describe(
         "finish when no message has arrived for this long (s); 0: run until stopped");
     c.option_int("max_messages", 0).at_least(0).describe("finish after this many messages; 0: no limit");
@@ -129,6 +102,7 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
     idle_timeout_ = o.get_double("idle_timeout_s");
     max_messages_ = o.get_int("max_messages");
     queue_limit_ = static_cast<size_t>(o.get_int("queue"));
+    config_.load(o);
     subscriber_ = e_.participant->get()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (!subscriber_) return Status::internal("cannot create a DDS subscriber");
     reader_ = subscriber_->create_datareader(e_.topic, roadwork::dds::reader_qos(e_.qos), this);
@@ -154,7 +128,7 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
     typename Wire::Sdk value;
     Timestamp t = 0;
     std::string why;
-    if (!roadwork::dds::from_ros(msg, &value, &t, &why)) {
+    if (!Wire::from(msg, &value, &t, &why, config_)) {
       if (rejected_++ == 0) first_rejection_ = why;
     } else if (emitted_ > 0 && t <= last_stamp_) {
       ++out_of_order_;  // the port's timestamps must not decrease
@@ -197,6 +171,7 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
   }
 
   Entities e_;
+  typename Wire::Config config_;
   fdds::Subscriber* subscriber_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
@@ -216,9 +191,8 @@ class TopicOut : public roadwork::Node {
  public:
   static void contract(Contract& c) {
     c.input<typename Wire::Sdk>(Wire::kPort).describe("each packet is published, header.stamp its timestamp");
-    common_options(c, Wire::kTopic);
-    c.option_string("frame_id", Wire::kFrame).describe("header.frame_id");
-    c.option_string("child_frame_id", "base_link").describe("child_frame_id (odometry)");
+    common_options(c, Wire::kTopic, Wire::kLatched);
+    Wire::Config::out_options(c);
     c.option_int("wait_for_readers", 0).range(0, 1000).describe(
         "before the first message, wait (up to 10 s) until this many readers have matched: what is "
         "written before a reader matches is lost to it unless both ends are transient_local");
@@ -226,8 +200,7 @@ class TopicOut : public roadwork::Node {
 
   Status open(OpenContext& ctx) override {
     if (Status s = make_entities<Wire>(ctx, &e_); !s.is_ok()) return s;
-    frame_ = ctx.options().get_string("frame_id");
-    child_ = ctx.options().get_string("child_frame_id");
+    config_.load(ctx.options());
     publisher_ = e_.participant->get()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     if (!publisher_) return Status::internal("cannot create a DDS publisher");
     writer_ = publisher_->create_datawriter(e_.topic, roadwork::dds::writer_qos(e_.qos));
@@ -248,7 +221,7 @@ class TopicOut : public roadwork::Node {
   Status process(Context& ctx) override {
     const auto* v = ctx.get<typename Wire::Sdk>(Wire::kPort);
     if (!v) return Status::ok();
-    typename Wire::Ros msg = Wire::to_ros(*v, ctx.timestamp(), frame_, child_);
+    typename Wire::Ros msg = Wire::to(*v, ctx.timestamp(), config_);
     if (!writer_->write(&msg)) return Status::internal("DDS write failed on " + e_.topic_name, Wire::kPort);
     return Status::ok();
   }
@@ -266,17 +239,33 @@ class TopicOut : public roadwork::Node {
   Entities e_;
   fdds::Publisher* publisher_ = nullptr;
   fdds::DataWriter* writer_ = nullptr;
-  std::string frame_, child_;
+  typename Wire::Config config_;
 };
 
 }  // namespace
 
-ROADWORK_PLUGIN("roadwork_transport_dds", "0.1.0",
-                roadwork::node_type<TopicIn<OdometryWire>>("dds.odometry_in", roadwork::kind::kSensor,
-                                                           "nav_msgs/Odometry from a DDS topic"),
-                roadwork::node_type<TopicOut<OdometryWire>>("dds.odometry_out", roadwork::kind::kOutput,
-                                                            "Odometry to a DDS topic as nav_msgs/Odometry"),
-                roadwork::node_type<TopicIn<GnssWire>>("dds.gnss_in", roadwork::kind::kSensor,
-                                                       "sensor_msgs/NavSatFix from a DDS topic"),
-                roadwork::node_type<TopicOut<GnssWire>>("dds.gnss_out", roadwork::kind::kOutput,
-                                                        "GNSS fixes to a DDS topic as sensor_msgs/NavSatFix"))
+#define RW_IN(Wire, name, what) roadwork::node_type<TopicIn<Wire>>(name, roadwork::kind::kSensor, what)
+#define RW_OUT(Wire, name, what) roadwork::node_type<TopicOut<Wire>>(name, roadwork::kind::kOutput, what)
+ROADWORK_PLUGIN("roadwork_transport_dds", "0.2.0",
+                RW_IN(OdometryWire, "dds.odometry_in", "nav_msgs/Odometry from a DDS topic"),
+                RW_OUT(OdometryWire, "dds.odometry_out", "ODOMETRY to a DDS topic as nav_msgs/Odometry"),
+                RW_IN(GnssWire, "dds.gnss_in", "sensor_msgs/NavSatFix from a DDS topic"),
+                RW_OUT(GnssWire, "dds.gnss_out", "GNSS_FIX to a DDS topic as sensor_msgs/NavSatFix"),
+                RW_IN(ImageWire, "dds.image_in", "sensor_msgs/Image (bgr8, rgb8, mono8) from a DDS topic"),
+                RW_OUT(ImageWire, "dds.image_out", "IMAGE to a DDS topic as sensor_msgs/Image"),
+                RW_IN(CompressedImageWire, "dds.compressed_image_in",
+                      "sensor_msgs/CompressedImage (JPEG, PNG) from a DDS topic, decoded"),
+                RW_IN(CameraInfoWire, "dds.camera_info_in", "sensor_msgs/CameraInfo from a DDS topic, with the mount"),
+                RW_OUT(CameraInfoWire, "dds.camera_info_out", "CAMERA_INFO to a DDS topic as sensor_msgs/CameraInfo"),
+                RW_IN(OriginWire, "dds.geo_origin_in", "roadwork_msgs/GeoOrigin from a DDS topic"),
+                RW_OUT(OriginWire, "dds.geo_origin_out", "GEO_ORIGIN to a DDS topic as roadwork_msgs/GeoOrigin"),
+                RW_IN(ObjectsWire, "dds.lidar_objects_in", "roadwork_msgs/LidarObjects (ECU object lists)"),
+                RW_OUT(ObjectsWire, "dds.lidar_objects_out", "LIDAR_OBJECTS as roadwork_msgs/LidarObjects"),
+                RW_IN(DetectionsWire, "dds.detections_in", "roadwork_msgs/Detections from a DDS topic"),
+                RW_OUT(DetectionsWire, "dds.detections_out", "DETECTIONS as roadwork_msgs/Detections"),
+                RW_IN(ActiveWire, "dds.roadworks_in", "roadwork_msgs/Roadworks (open sites) from a DDS topic"),
+                RW_OUT(ActiveWire, "dds.roadworks_out", "ROADWORKS (open sites) as roadwork_msgs/Roadworks"),
+                RW_IN(FinishedWire, "dds.finished_roadworks_in",
+                      "roadwork_msgs/Roadworks (finished sites, latched) from a DDS topic"),
+                RW_OUT(FinishedWire, "dds.finished_roadworks_out",
+                       "ROADWORKS (finished sites, latched) as roadwork_msgs/Roadworks"))

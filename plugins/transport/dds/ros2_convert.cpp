@@ -1,6 +1,11 @@
 #include "ros2_convert.h"
 
 #include <cmath>
+#include <cstring>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <roadwork/geo.h>
 
 namespace roadwork::dds {
 
@@ -102,6 +107,399 @@ sensor_msgs::msg::dds_::NavSatFix_ to_ros(const GnssFix& g, Timestamp stamp, con
   m.position_covariance(c);
   m.position_covariance_type(g.horizontal_sigma > 0 ? 2 : 0);
   return m;
+}
+
+}  // namespace roadwork::dds
+
+// ------------------------------------------------------------------------------------ images
+
+namespace roadwork::dds {
+
+namespace {
+
+int channels_of(const std::string& encoding) {
+  if (encoding == "bgr8" || encoding == "rgb8") return 3;
+  if (encoding == "mono8") return 1;
+  return 0;
+}
+
+}  // namespace
+
+bool from_ros(const sensor_msgs::msg::dds_::Image_& m, Image* out, Timestamp* stamp, std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  const int ch = channels_of(m.encoding());
+  if (ch == 0) {
+    *why = "encoding '" + m.encoding() + "' is not one of bgr8, rgb8, mono8";
+    return false;
+  }
+  if (m.width() == 0 || m.height() == 0 || m.width() > 65535 || m.height() > 65535) {
+    *why = "image size " + std::to_string(m.width()) + "x" + std::to_string(m.height()) + " out of range";
+    return false;
+  }
+  const std::uint64_t row = static_cast<std::uint64_t>(m.width()) * static_cast<std::uint64_t>(ch);
+  if (m.step() < row) {
+    *why = "step " + std::to_string(m.step()) + " is less than width x channels (" + std::to_string(row) + ")";
+    return false;
+  }
+  const std::uint64_t need = static_cast<std::uint64_t>(m.step()) * m.height();
+  if (m.data().size() < need) {
+    *why = "data has " + std::to_string(m.data().size()) + " bytes, step x height is " + std::to_string(need);
+    return false;
+  }
+  out->width = static_cast<int>(m.width());
+  out->height = static_cast<int>(m.height());
+  out->encoding = m.encoding();
+  out->step = static_cast<int>(m.step());
+  out->data.assign(m.data().begin(), m.data().begin() + static_cast<long>(need));
+  out->frame_id = m.header().frame_id();
+  return true;
+}
+
+sensor_msgs::msg::dds_::Image_ to_ros(const Image& im, Timestamp stamp) {
+  sensor_msgs::msg::dds_::Image_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id(im.frame_id);
+  m.height(static_cast<std::uint32_t>(im.height));
+  m.width(static_cast<std::uint32_t>(im.width));
+  m.encoding(im.encoding);
+  m.is_bigendian(0);
+  m.step(static_cast<std::uint32_t>(im.step));
+  m.data(im.data);
+  return m;
+}
+
+// ------------------------------------------------------------------------------------ camera info
+
+bool from_ros(const sensor_msgs::msg::dds_::CameraInfo_& m, const CameraInfo& mount, CameraInfo* out,
+              Timestamp* stamp, std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  const auto& k = m.k();
+  if (!(k[0] > 0) || !(k[4] > 0) || !std::isfinite(k[2]) || !std::isfinite(k[5])) {
+    *why = "K has no positive focal lengths";
+    return false;
+  }
+  const std::string& model = m.distortion_model();
+  if (!m.d().empty() && model != "plumb_bob" && model != "rational_polynomial") {
+    *why = "distortion_model '" + model + "' (expected plumb_bob)";
+    return false;
+  }
+  *out = mount;
+  out->width = static_cast<int>(m.width());
+  out->height = static_cast<int>(m.height());
+  out->fx = k[0];
+  out->fy = k[4];
+  out->cx = k[2];
+  out->cy = k[5];
+  out->distortion = {{0, 0, 0, 0, 0}};
+  for (size_t i = 0; i < 5 && i < m.d().size(); ++i) out->distortion[i] = m.d()[i];
+  return true;
+}
+
+sensor_msgs::msg::dds_::CameraInfo_ to_ros(const CameraInfo& c, Timestamp stamp, const std::string& frame_id) {
+  sensor_msgs::msg::dds_::CameraInfo_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id(frame_id);
+  m.height(static_cast<std::uint32_t>(c.height));
+  m.width(static_cast<std::uint32_t>(c.width));
+  m.distortion_model("plumb_bob");
+  m.d(std::vector<double>(c.distortion.begin(), c.distortion.end()));
+  m.k({c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1});
+  m.r({1, 0, 0, 0, 1, 0, 0, 0, 1});
+  m.p({c.fx, 0, c.cx, 0, 0, c.fy, c.cy, 0, 0, 0, 1, 0});
+  return m;
+}
+
+// ------------------------------------------------------------------------------------ project types
+
+namespace {
+
+using P2 = roadwork_msgs::msg::dds_::Point2_;
+
+P2 point(const Vec2& v) {
+  P2 p;
+  p.x(v.x());
+  p.y(v.y());
+  return p;
+}
+Vec2 vec(const P2& p) { return Vec2(p.x(), p.y()); }
+
+std::vector<P2> points(const Polyline& line) {
+  std::vector<P2> out;
+  out.reserve(line.size());
+  for (const Vec2& v : line) out.push_back(point(v));
+  return out;
+}
+
+bool finite_points(const std::vector<P2>& pts) {
+  for (const P2& p : pts)
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) return false;
+  return true;
+}
+
+Polyline polyline(const std::vector<P2>& pts) {
+  Polyline out;
+  out.reserve(pts.size());
+  for (const P2& p : pts) out.push_back(vec(p));
+  return out;
+}
+
+}  // namespace
+
+bool from_ros(const roadwork_msgs::msg::dds_::GeoOrigin_& m, GeoOrigin* out, Timestamp* stamp, std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  if (!std::isfinite(m.latitude()) || !std::isfinite(m.longitude()) || std::abs(m.latitude()) > 90.0 ||
+      std::abs(m.longitude()) > 180.0) {
+    *why = "latitude/longitude out of range";
+    return false;
+  }
+  out->latitude = m.latitude();
+  out->longitude = m.longitude();
+  out->altitude = std::isfinite(m.altitude()) ? m.altitude() : 0.0;
+  return true;
+}
+
+roadwork_msgs::msg::dds_::GeoOrigin_ to_ros(const GeoOrigin& g, Timestamp stamp) {
+  roadwork_msgs::msg::dds_::GeoOrigin_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id("map");
+  m.latitude(g.latitude);
+  m.longitude(g.longitude);
+  m.altitude(g.altitude);
+  return m;
+}
+
+bool from_ros(const roadwork_msgs::msg::dds_::LidarObjects_& m, LidarObjects* out, Timestamp* stamp,
+              std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  out->frame_id = m.header().frame_id();
+  out->scan_number = m.scan_number();
+  out->objects.clear();
+  out->objects.reserve(m.objects().size());
+  for (size_t i = 0; i < m.objects().size(); ++i) {
+    const auto& o = m.objects()[i];
+    if (!finite_points(o.contour()) || !finite_points({o.reference(), o.velocity(), o.size()}) ||
+        !std::isfinite(o.yaw())) {
+      *why = "object " + std::to_string(i) + " (id " + std::to_string(o.id()) + ") has a non-finite number";
+      return false;
+    }
+    LidarObject lo;
+    lo.id = o.id();
+    lo.contour = polyline(o.contour());
+    lo.reference = vec(o.reference());
+    lo.velocity = vec(o.velocity());
+    lo.size = vec(o.size());
+    lo.yaw = o.yaw();
+    lo.classification = o.classification();
+    lo.flags = o.flags();
+    lo.age = o.age();
+    out->objects.push_back(std::move(lo));
+  }
+  return true;
+}
+
+roadwork_msgs::msg::dds_::LidarObjects_ to_ros(const LidarObjects& o, Timestamp stamp) {
+  roadwork_msgs::msg::dds_::LidarObjects_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id(o.frame_id);
+  m.scan_number(o.scan_number);
+  m.objects().reserve(o.objects.size());
+  for (const LidarObject& lo : o.objects) {
+    roadwork_msgs::msg::dds_::LidarObject_ r;
+    r.id(lo.id);
+    r.contour(points(lo.contour));
+    r.reference(point(lo.reference));
+    r.velocity(point(lo.velocity));
+    r.size(point(lo.size));
+    r.yaw(lo.yaw);
+    r.classification(lo.classification);
+    r.flags(lo.flags);
+    r.age(lo.age);
+    m.objects().push_back(std::move(r));
+  }
+  return m;
+}
+
+bool from_ros(const roadwork_msgs::msg::dds_::Detections_& m, Detections* out, Timestamp* stamp, std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  if (!from_ros_time(m.image_stamp(), &out->image_stamp, why)) {
+    *why = "image_stamp: " + *why;
+    return false;
+  }
+  out->image_width = static_cast<int>(m.image_width());
+  out->image_height = static_cast<int>(m.image_height());
+  out->items.clear();
+  for (size_t i = 0; i < m.items().size(); ++i) {
+    const auto& d = m.items()[i];
+    if (!std::isfinite(d.x0()) || !std::isfinite(d.y0()) || !std::isfinite(d.x1()) || !std::isfinite(d.y1()) ||
+        !std::isfinite(d.score())) {
+      *why = "detection " + std::to_string(i) + " has a non-finite number";
+      return false;
+    }
+    Detection det;
+    det.class_id = d.class_id();
+    det.label = d.label();
+    det.score = d.score();
+    det.box = Box{d.x0(), d.y0(), d.x1(), d.y1()};
+    out->items.push_back(std::move(det));
+  }
+  return true;
+}
+
+roadwork_msgs::msg::dds_::Detections_ to_ros(const Detections& d, Timestamp stamp) {
+  roadwork_msgs::msg::dds_::Detections_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id("camera");
+  m.image_stamp(to_ros_time(d.image_stamp));
+  m.image_width(static_cast<std::uint32_t>(d.image_width));
+  m.image_height(static_cast<std::uint32_t>(d.image_height));
+  for (const Detection& det : d.items) {
+    roadwork_msgs::msg::dds_::Detection_ r;
+    r.class_id(det.class_id);
+    r.label(det.label);
+    r.score(det.score);
+    r.x0(det.box.x0);
+    r.y0(det.box.y0);
+    r.x1(det.box.x1);
+    r.y1(det.box.y1);
+    m.items().push_back(std::move(r));
+  }
+  return m;
+}
+
+bool from_ros(const roadwork_msgs::msg::dds_::Roadworks_& m, Roadworks* out, Timestamp* stamp, std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  out->vehicle_pose = Pose2{m.vehicle_x(), m.vehicle_y(), m.vehicle_yaw()};
+  out->sites.clear();
+  for (size_t i = 0; i < m.sites().size(); ++i) {
+    const auto& s = m.sites()[i];
+    if (!finite_points(s.outline_world()) || !finite_points(s.hull_world())) {
+      *why = "site " + std::to_string(i) + " has a non-finite point";
+      return false;
+    }
+    Roadwork r;
+    r.id = s.id();
+    for (const auto& o : s.objects()) {
+      RoadworkObject ro;
+      ro.lidar_id = o.lidar_id();
+      ro.class_id = o.class_id();
+      ro.points_world = polyline(o.points_world());
+      ro.ghost = o.ghost();
+      std::string ignored;
+      from_ros_time(o.last_seen(), &ro.last_seen, &ignored);
+      r.objects.push_back(std::move(ro));
+    }
+    r.outline_world = polyline(s.outline_world());
+    r.hull_world = polyline(s.hull_world());
+    r.length_m = s.length_m();
+    r.depth_m = s.depth_m();
+    r.start_world = vec(s.start_world());
+    r.end_world = vec(s.end_world());
+    r.far_corner_world = vec(s.far_corner_world());
+    if (!from_ros_time(s.first_seen(), &r.first_seen, why) || !from_ros_time(s.last_seen(), &r.last_seen, why)) {
+      *why = "site " + std::to_string(i) + ": " + *why;
+      return false;
+    }
+    for (int c = 0; c < kNumClasses && c < 4; ++c) r.class_counts[c] = s.class_counts()[c];
+    r.finished = s.finished();
+    r.close_reason = s.close_reason();
+    r.has_origin = s.has_origin();
+    r.origin = GeoOrigin{s.origin_latitude(), s.origin_longitude(), s.origin_altitude()};
+    out->sites.push_back(std::move(r));
+  }
+  return true;
+}
+
+}  // namespace roadwork::dds
+
+// ------------------------------------------------------------------------------------ roadworks, JPEG/PNG
+
+namespace roadwork::dds {
+
+roadwork_msgs::msg::dds_::Roadworks_ to_ros(const Roadworks& r, Timestamp stamp) {
+  roadwork_msgs::msg::dds_::Roadworks_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id("map");
+  m.vehicle_x(r.vehicle_pose.x);
+  m.vehicle_y(r.vehicle_pose.y);
+  m.vehicle_yaw(r.vehicle_pose.yaw);
+  for (const Roadwork& s : r.sites) {
+    roadwork_msgs::msg::dds_::Roadwork_ w;
+    w.id(s.id);
+    for (const RoadworkObject& o : s.objects) {
+      roadwork_msgs::msg::dds_::RoadworkObject_ ro;
+      ro.lidar_id(o.lidar_id);
+      ro.class_id(o.class_id);
+      ro.points_world(points(o.points_world));
+      ro.ghost(o.ghost);
+      ro.last_seen(to_ros_time(o.last_seen));
+      w.objects().push_back(std::move(ro));
+    }
+    w.outline_world(points(s.outline_world));
+    w.hull_world(points(s.hull_world));
+    w.length_m(s.length_m);
+    w.depth_m(s.depth_m);
+    w.start_world(point(s.start_world));
+    w.end_world(point(s.end_world));
+    w.far_corner_world(point(s.far_corner_world));
+    w.first_seen(to_ros_time(s.first_seen));
+    w.last_seen(to_ros_time(s.last_seen));
+    w.class_counts({s.class_counts[0], s.class_counts[1], s.class_counts[2], s.class_counts[3]});
+    w.finished(s.finished);
+    w.close_reason(s.close_reason);
+    w.has_origin(s.has_origin);
+    w.origin_latitude(s.origin.latitude);
+    w.origin_longitude(s.origin.longitude);
+    w.origin_altitude(s.origin.altitude);
+    if (s.has_origin) {
+      const geo::LocalFrame frame(s.origin);
+      w.utm_zone(static_cast<std::uint8_t>(frame.utm_zone()));
+      w.utm_north(frame.utm_north());
+      for (const Vec2& v : s.hull_world) {
+        const geo::Utm u = frame.to_utm(v);
+        w.hull_utm().push_back(point(Vec2(u.easting, u.northing)));
+      }
+    }
+    m.sites().push_back(std::move(w));
+  }
+  return m;
+}
+
+bool from_ros(const sensor_msgs::msg::dds_::CompressedImage_& m, Image* out, Timestamp* stamp, std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  // "jpeg", "png", or ROS's "<encoding>; <jpeg|png> compressed <encoding>".
+  const std::string& f = m.format();
+  if (f.find("jpeg") == std::string::npos && f.find("jpg") == std::string::npos && f.find("png") == std::string::npos) {
+    *why = "format '" + f + "' is neither jpeg nor png";
+    return false;
+  }
+  if (m.data().empty()) {
+    *why = "no data";
+    return false;
+  }
+  const cv::Mat raw(1, static_cast<int>(m.data().size()), CV_8UC1, const_cast<std::uint8_t*>(m.data().data()));
+  cv::Mat img;
+  try {
+    img = cv::imdecode(raw, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    img.release();
+  }
+  if (img.empty() || img.depth() != CV_8U || (img.channels() != 1 && img.channels() != 3 && img.channels() != 4)) {
+    *why = "the " + f + " data does not decode to an 8-bit image";
+    return false;
+  }
+  if (img.channels() == 4) {
+    cv::Mat bgr;
+    cv::cvtColor(img, bgr, cv::COLOR_BGRA2BGR);
+    img = bgr;
+  }
+  out->width = img.cols;
+  out->height = img.rows;
+  out->encoding = img.channels() == 1 ? "mono8" : "bgr8";
+  out->step = img.cols * img.channels();
+  out->data.resize(static_cast<size_t>(out->step) * img.rows);
+  for (int y = 0; y < img.rows; ++y) std::memcpy(out->data.data() + static_cast<size_t>(y) * out->step, img.ptr(y), out->step);
+  out->frame_id = m.header().frame_id();
+  return true;
 }
 
 }  // namespace roadwork::dds

@@ -10,6 +10,13 @@
 
 #include "builtin_interfaces/msg/Time.h"
 #include "nav_msgs/msg/Odometry.h"
+#include "roadwork_msgs/msg/Detections.h"
+#include "roadwork_msgs/msg/GeoOrigin.h"
+#include "roadwork_msgs/msg/LidarObjects.h"
+#include "roadwork_msgs/msg/Roadworks.h"
+#include "sensor_msgs/msg/CameraInfo.h"
+#include "sensor_msgs/msg/CompressedImage.h"
+#include "sensor_msgs/msg/Image.h"
 #include "sensor_msgs/msg/NavSatFix.h"
 
 namespace roadwork::dds {
@@ -30,5 +37,31 @@ nav_msgs::msg::dds_::Odometry_ to_ros(const Odometry& o, Timestamp stamp, const 
 // covariance's east and north variances when the covariance is known or approximated (else 0).
 bool from_ros(const sensor_msgs::msg::dds_::NavSatFix_& m, GnssFix* out, Timestamp* stamp, std::string* why);
 sensor_msgs::msg::dds_::NavSatFix_ to_ros(const GnssFix& g, Timestamp stamp, const std::string& frame_id);
+
+// sensor_msgs/Image: bgr8, rgb8 and mono8 (8 bits, so is_bigendian does not matter), the data at
+// least step x height bytes with step at least width x channels.
+bool from_ros(const sensor_msgs::msg::dds_::Image_& m, Image* out, Timestamp* stamp, std::string* why);
+sensor_msgs::msg::dds_::Image_ to_ros(const Image& im, Timestamp stamp);
+
+// sensor_msgs/CompressedImage: JPEG or PNG, decoded to bgr8 (mono8 for a grey PNG or JPEG).
+bool from_ros(const sensor_msgs::msg::dds_::CompressedImage_& m, Image* out, Timestamp* stamp, std::string* why);
+
+// sensor_msgs/CameraInfo: K and the plumb_bob distortion (k1 k2 p1 p2 k3). The camera's mount in
+// the vehicle frame is not in the message (ROS keeps it in TF): it is taken from `mount`.
+bool from_ros(const sensor_msgs::msg::dds_::CameraInfo_& m, const CameraInfo& mount, CameraInfo* out,
+              Timestamp* stamp, std::string* why);
+sensor_msgs::msg::dds_::CameraInfo_ to_ros(const CameraInfo& c, Timestamp stamp, const std::string& frame_id);
+
+// The project's own messages (roadwork_msgs), field for field.
+bool from_ros(const roadwork_msgs::msg::dds_::GeoOrigin_& m, GeoOrigin* out, Timestamp* stamp, std::string* why);
+roadwork_msgs::msg::dds_::GeoOrigin_ to_ros(const GeoOrigin& g, Timestamp stamp);
+bool from_ros(const roadwork_msgs::msg::dds_::LidarObjects_& m, LidarObjects* out, Timestamp* stamp,
+              std::string* why);
+roadwork_msgs::msg::dds_::LidarObjects_ to_ros(const LidarObjects& o, Timestamp stamp);
+bool from_ros(const roadwork_msgs::msg::dds_::Detections_& m, Detections* out, Timestamp* stamp, std::string* why);
+roadwork_msgs::msg::dds_::Detections_ to_ros(const Detections& d, Timestamp stamp);
+bool from_ros(const roadwork_msgs::msg::dds_::Roadworks_& m, Roadworks* out, Timestamp* stamp, std::string* why);
+// With a site's origin known, its hull also in UTM (zone of the origin).
+roadwork_msgs::msg::dds_::Roadworks_ to_ros(const Roadworks& r, Timestamp stamp);
 
 }  // namespace roadwork::dds
