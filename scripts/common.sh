@@ -11,7 +11,7 @@ ROADWORK_PACKAGES=(
   libopencv-dev libeigen3-dev libgeographiclib-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev
-  libfastrtps-dev libfastcdr-dev fastddsgen
+  libfastrtps-dev libfastcdr-dev fastddsgen libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
   python3 python3-numpy python3-torch python3-onnx python3-matplotlib python3-opencv python3-yaml
 )
 
