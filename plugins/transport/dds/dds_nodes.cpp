@@ -3,7 +3,9 @@
 // Topic names are ROS 2 names ("/odom"), sent as the DDS topic "rt/odom" with the ROS 2 type
 // name, so a ROS 2 node on the same domain talks to these without ROS installed here.
 #include <chrono>
+#include <algorithm>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <mutex>
 #include <string>
@@ -46,7 +48,7 @@ void common_options(Contract& c, const char* topic, bool latched) {
       "default: Fast DDS's own (UDP and shared memory, as ROS 2 uses); loopback: 127.0.0.1 only; "
       "shm: shared memory only");
   c.option_bool("reliable", true).describe("reliable delivery; false: best effort (sensor QoS)");
-  c.option_int("depth", 10).range(1, 100000).describe("keep-last history depth");
+  c.option_int("depth", 10).range(0, 100000).describe("keep-last history depth; 0: keep all (nothing lost)");
   c.option_bool("transient_local", latched).describe("late joiners get the last `depth` samples");
 }
 
@@ -64,14 +66,22 @@ Status make_entities(OpenContext& ctx, Entities* e) {
   if (!roadwork::dds::parse_transport(o.get_string("transport"), &transport))
     return Status::invalid("transport: expected default, loopback or shm");
   std::string error;
-  e->participant = roadwork::dds::Participant::create(static_cast<int>(o.get_int("domain")), transport,
-                                                      std::string(ctx.node_name()), &error);
+  e->participant = roadwork::dds::Participant::shared(static_cast<int>(o.get_int("domain")), transport, &error);
   if (!e->participant) return Status::precondition(error);
+  auto* p = e->participant->get();
   fdds::TypeSupport type(new typename Wire::PubSub());
-  if (type.register_type(e->participant->get()) != ReturnCode_t::RETCODE_OK)
+  if (p->find_type(type.get_type_name()).empty() && type.register_type(p) != ReturnCode_t::RETCODE_OK)
     return Status::internal("cannot register the DDS type " + type.get_type_name());
   e->topic_name = dds_topic(o.get_string("topic"));
-  e->topic = e->participant->get()->create_topic(e->topic_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  // Another node of this process may have made the topic already (the participant is shared).
+  if (auto* existing = dynamic_cast<fdds::Topic*>(p->lookup_topicdescription(e->topic_name))) {
+    if (existing->get_type_name() != type.get_type_name())
+      return Status::invalid("topic " + e->topic_name + " is " + existing->get_type_name() + " in this process, not " +
+                             type.get_type_name());
+    e->topic = existing;
+  } else {
+    e->topic = p->create_topic(e->topic_name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  }
   if (!e->topic) return Status::internal("cannot create the DDS topic " + e->topic_name);
   e->qos.reliable = o.get_bool("reliable");
   e->qos.depth = static_cast<int>(o.get_int("depth"));
@@ -79,35 +89,45 @@ Status make_entities(OpenContext& ctx, Entities* e) {
   return Status::ok();
 }
 
-// Subscriber: a live source. Samples arrive on Fast DDS's thread and wait in a bounded queue;
-// each poll emits the next one in order of its header stamp.
+// Subscriber: a source that emits each message in order of its header stamp. Samples arrive on
+// Fast DDS's thread and wait in a queue; a poll emits the next one or, after up to 50 ms without
+// one, returns empty-handed (the runtime polls again). It is not a live source, so it also runs in
+// deterministic mode, where the scheduler waits for every source's next packet and merges them by
+// timestamp: graphs joined by topics then give what one graph gives (docs/graph-files.md).
 template <class Wire>
 class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
  public:
   static void contract(Contract& c) {
-    c.source(/*live=*/true);
+    c.source();
     c.output<typename Wire::Sdk>(Wire::kPort).describe("one packet per message, stamped with its header.stamp");
     common_options(c, Wire::kTopic, Wire::kLatched);
     Wire::Config::in_options(c);
+    c.option_bool("end_with_publisher", false).describe(
+        "finish once a publisher has come and every publisher has gone (the end of a drive another graph "
+        "publishes); false: a publisher that goes may come back, and the gap is counted");
+    c.option_double("wait_for_publisher_s", 0.0).at_least(0).describe(
+        "fail when no publisher has appeared after this long (s); 0: wait as long as it takes");
     c.option_double("idle_timeout_s", 0.0).at_least(0).describe(
         "finish when no message has arrived for this long (s); 0: run until stopped");
     c.option_int("max_messages", 0).at_least(0).describe("finish after this many messages; 0: no limit");
-    c.option_int("queue", 256).range(1, 1000000).describe(
-        "messages waiting to be emitted at most; beyond it the oldest is dropped and counted");
+    c.option_int("queue", 256).range(0, 100000000).describe(
+        "messages waiting to be emitted at most, beyond it the oldest is dropped and counted; 0: no limit");
   }
 
   Status open(OpenContext& ctx) override {
     if (Status s = make_entities<Wire>(ctx, &e_); !s.is_ok()) return s;
     const auto& o = ctx.options();
+    end_with_publisher_ = o.get_bool("end_with_publisher");
+    wait_for_publisher_ = o.get_double("wait_for_publisher_s");
     idle_timeout_ = o.get_double("idle_timeout_s");
     max_messages_ = o.get_int("max_messages");
     queue_limit_ = static_cast<size_t>(o.get_int("queue"));
     config_.load(o);
+    opened_ = last_arrival_ = std::chrono::steady_clock::now();
     subscriber_ = e_.participant->get()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (!subscriber_) return Status::internal("cannot create a DDS subscriber");
     reader_ = subscriber_->create_datareader(e_.topic, roadwork::dds::reader_qos(e_.qos), this);
     if (!reader_) return Status::internal("cannot create a DDS reader on " + e_.topic_name);
-    last_arrival_ = std::chrono::steady_clock::now();
     return Status::ok();
   }
 
@@ -117,9 +137,8 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
       std::unique_lock<std::mutex> lock(mutex_);
       cv_.wait_for(lock, std::chrono::milliseconds(50), [&] { return !queue_.empty(); });
       if (queue_.empty()) {
-        const double idle = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_arrival_).count();
-        if (idle_timeout_ > 0 && idle > idle_timeout_) ctx.finish();
-        return Status::ok();
+        lock.unlock();
+        return idle(ctx);
       }
       msg = std::move(queue_.front());
       queue_.pop_front();
@@ -149,25 +168,70 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
     if (rejected_) line += ", " + std::to_string(rejected_) + " refused (first: " + first_rejection_ + ")";
     if (out_of_order_) line += ", " + std::to_string(out_of_order_) + " out of stamp order";
     if (dropped_) line += ", " + std::to_string(dropped_) + " dropped (queue full)";
-    ctx.log(rejected_ || out_of_order_ || dropped_ ? roadwork::LogLevel::kWarning : roadwork::LogLevel::kInfo, line);
+    if (gaps_) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, ", publisher gone %d time(s), longest %.1f s", gaps_, longest_gap_);
+      line += buf;
+    }
+    ctx.log(rejected_ || out_of_order_ || dropped_ || gaps_ ? roadwork::LogLevel::kWarning : roadwork::LogLevel::kInfo,
+            line);
     return Status::ok();
   }
 
  private:
-  void on_data_available(fdds::DataReader* reader) override {
+  Status idle(Context& ctx) {
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (end_with_publisher_ && seen_publisher_ && publishers_ == 0) {
+      // Samples acknowledged just before the publisher left may still be in the reader.
+      take_all();
+      if (queue_.empty()) ctx.finish();
+      return Status::ok();
+    }
+    const double idle = std::chrono::duration<double>(now - last_arrival_).count();
+    if (idle_timeout_ > 0 && idle > idle_timeout_) ctx.finish();
+    const double waited = std::chrono::duration<double>(now - opened_).count();
+    if (wait_for_publisher_ > 0 && !seen_publisher_ && waited > wait_for_publisher_)
+      return Status::precondition("no publisher on " + e_.topic_name + " after " + std::to_string(waited) + " s",
+                                  Wire::kPort);
+    return Status::ok();
+  }
+
+  // Called with mutex_ held.
+  void take_all() {
     typename Wire::Ros msg;
     fdds::SampleInfo info;
-    while (reader->take_next_sample(&msg, &info) == ReturnCode_t::RETCODE_OK) {
+    while (reader_ && reader_->take_next_sample(&msg, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (queue_.size() >= queue_limit_) {
+      if (queue_limit_ > 0 && queue_.size() >= queue_limit_) {
         queue_.pop_front();
         ++dropped_;
       }
       queue_.push_back(msg);
       last_arrival_ = std::chrono::steady_clock::now();
     }
+  }
+
+  void on_data_available(fdds::DataReader*) override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      take_all();
+    }
     cv_.notify_one();
+  }
+
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& info) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    if (info.current_count_change > 0) {
+      if (seen_publisher_ && publishers_ == 0) {
+        ++gaps_;
+        longest_gap_ = std::max(longest_gap_, std::chrono::duration<double>(now - gone_since_).count());
+      }
+      seen_publisher_ = true;
+    }
+    publishers_ = info.current_count;
+    if (publishers_ == 0) gone_since_ = now;
   }
 
   Entities e_;
@@ -177,9 +241,11 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
   std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<typename Wire::Ros> queue_;
-  std::chrono::steady_clock::time_point last_arrival_;
+  std::chrono::steady_clock::time_point opened_, last_arrival_, gone_since_;
   size_t queue_limit_ = 256;
-  double idle_timeout_ = 0.0;
+  bool end_with_publisher_ = false, seen_publisher_ = false;
+  int publishers_ = 0, gaps_ = 0;
+  double wait_for_publisher_ = 0.0, longest_gap_ = 0.0, idle_timeout_ = 0.0;
   std::int64_t max_messages_ = 0, received_ = 0, emitted_ = 0, rejected_ = 0, out_of_order_ = 0, dropped_ = 0;
   Timestamp last_stamp_ = 0;
   std::string first_rejection_;
@@ -194,8 +260,10 @@ class TopicOut : public roadwork::Node {
     common_options(c, Wire::kTopic, Wire::kLatched);
     Wire::Config::out_options(c);
     c.option_int("wait_for_readers", 0).range(0, 1000).describe(
-        "before the first message, wait (up to 10 s) until this many readers have matched: what is "
-        "written before a reader matches is lost to it unless both ends are transient_local");
+        "before the first message, wait until this many readers have matched: what is written before a "
+        "reader matches is lost to it unless both ends are transient_local");
+    c.option_double("wait_for_readers_s", 10.0).at_least(0).describe(
+        "... for at most this long (s), then publish anyway with a warning");
   }
 
   Status open(OpenContext& ctx) override {
@@ -206,7 +274,8 @@ class TopicOut : public roadwork::Node {
     writer_ = publisher_->create_datawriter(e_.topic, roadwork::dds::writer_qos(e_.qos));
     if (!writer_) return Status::internal("cannot create a DDS writer on " + e_.topic_name);
     const auto want = ctx.options().get_int("wait_for_readers");
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    const double limit = ctx.options().get_double("wait_for_readers_s");
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<std::int64_t>(limit * 1000));
     fdds::PublicationMatchedStatus st;
     while (want > 0 && std::chrono::steady_clock::now() < end) {
       if (writer_->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count >= want) break;
@@ -214,7 +283,7 @@ class TopicOut : public roadwork::Node {
     }
     if (want > 0 && st.current_count < want)
       ctx.log(roadwork::LogLevel::kWarning, e_.topic_name + ": " + std::to_string(st.current_count) + " of " +
-                                                std::to_string(want) + " readers matched after 10 s; publishing anyway");
+                                                std::to_string(want) + " readers matched in time; publishing anyway");
     return Status::ok();
   }
 
@@ -263,6 +332,8 @@ ROADWORK_PLUGIN("roadwork_transport_dds", "0.2.0",
                 RW_OUT(ObjectsWire, "dds.lidar_objects_out", "LIDAR_OBJECTS as roadwork_msgs/LidarObjects"),
                 RW_IN(DetectionsWire, "dds.detections_in", "roadwork_msgs/Detections from a DDS topic"),
                 RW_OUT(DetectionsWire, "dds.detections_out", "DETECTIONS as roadwork_msgs/Detections"),
+                RW_IN(TruthWire, "dds.truth_in", "roadwork_msgs/TruthBoxes (simulator ground truth) from a DDS topic"),
+                RW_OUT(TruthWire, "dds.truth_out", "TRUTH_BOXES (simulator ground truth) as roadwork_msgs/TruthBoxes"),
                 RW_IN(ActiveWire, "dds.roadworks_in", "roadwork_msgs/Roadworks (open sites) from a DDS topic"),
                 RW_OUT(ActiveWire, "dds.roadworks_out", "ROADWORKS (open sites) as roadwork_msgs/Roadworks"),
                 RW_IN(FinishedWire, "dds.finished_roadworks_in",

@@ -1,5 +1,8 @@
 #include "participant.h"
 
+#include <map>
+#include <mutex>
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
@@ -48,6 +51,17 @@ std::shared_ptr<Participant> Participant::create(int domain, TransportKind trans
   return std::shared_ptr<Participant>(new Participant(p));
 }
 
+std::shared_ptr<Participant> Participant::shared(int domain, TransportKind transport, std::string* error) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, int>, std::weak_ptr<Participant>> live;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = live[{domain, static_cast<int>(transport)}];
+  if (auto p = slot.lock()) return p;
+  auto p = create(domain, transport, "roadwork", error);
+  slot = p;
+  return p;
+}
+
 Participant::~Participant() {
   if (!participant_) return;
   participant_->delete_contained_entities();
@@ -57,8 +71,8 @@ Participant::~Participant() {
 fdds::DataWriterQos writer_qos(const QosChoice& q) {
   fdds::DataWriterQos w = fdds::DATAWRITER_QOS_DEFAULT;
   w.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  w.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  w.history().depth = q.depth;
+  w.history().kind = q.depth > 0 ? fdds::KEEP_LAST_HISTORY_QOS : fdds::KEEP_ALL_HISTORY_QOS;
+  if (q.depth > 0) w.history().depth = q.depth;
   w.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   return w;
 }
@@ -66,8 +80,8 @@ fdds::DataWriterQos writer_qos(const QosChoice& q) {
 fdds::DataReaderQos reader_qos(const QosChoice& q) {
   fdds::DataReaderQos r = fdds::DATAREADER_QOS_DEFAULT;
   r.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  r.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  r.history().depth = q.depth;
+  r.history().kind = q.depth > 0 ? fdds::KEEP_LAST_HISTORY_QOS : fdds::KEEP_ALL_HISTORY_QOS;
+  if (q.depth > 0) r.history().depth = q.depth;
   r.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   return r;
 }

@@ -20,7 +20,7 @@ bool parse_transport(const std::string& text, TransportKind* out);
 
 struct QosChoice {
   bool reliable = true;
-  int depth = 10;              // keep-last history depth
+  int depth = 10;              // keep-last history depth; 0: keep all
   bool transient_local = false;  // late joiners get the last `depth` samples
 };
 
@@ -29,6 +29,9 @@ class Participant {
   // Null (and `error` set) when Fast DDS refuses the configuration.
   static std::shared_ptr<Participant> create(int domain, TransportKind transport, const std::string& name,
                                              std::string* error);
+  // One participant per domain and transport in a process, shared by all its DDS nodes: each
+  // participant runs its own discovery and threads, and a graph may have a dozen DDS nodes.
+  static std::shared_ptr<Participant> shared(int domain, TransportKind transport, std::string* error);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

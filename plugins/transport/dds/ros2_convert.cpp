@@ -503,3 +503,47 @@ bool from_ros(const sensor_msgs::msg::dds_::CompressedImage_& m, Image* out, Tim
 }
 
 }  // namespace roadwork::dds
+
+namespace roadwork::dds {
+
+bool from_ros(const roadwork_msgs::msg::dds_::TruthBoxes_& m, TruthBoxes* out, Timestamp* stamp, std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  out->image_width = static_cast<int>(m.image_width());
+  out->image_height = static_cast<int>(m.image_height());
+  out->items.clear();
+  for (const auto& b : m.items()) {
+    TruthBox t;
+    t.object_id = b.object_id();
+    t.class_id = b.class_id();
+    t.kind = b.kind();
+    t.box = Box{b.x0(), b.y0(), b.x1(), b.y1()};
+    t.distance = b.distance();
+    t.visible_fraction = b.visible_fraction();
+    out->items.push_back(std::move(t));
+  }
+  return true;
+}
+
+roadwork_msgs::msg::dds_::TruthBoxes_ to_ros(const TruthBoxes& t, Timestamp stamp) {
+  roadwork_msgs::msg::dds_::TruthBoxes_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id("camera");
+  m.image_width(static_cast<std::uint32_t>(t.image_width));
+  m.image_height(static_cast<std::uint32_t>(t.image_height));
+  for (const TruthBox& b : t.items) {
+    roadwork_msgs::msg::dds_::TruthBox_ r;
+    r.object_id(b.object_id);
+    r.class_id(b.class_id);
+    r.kind(b.kind);
+    r.x0(b.box.x0);
+    r.y0(b.box.y0);
+    r.x1(b.box.x1);
+    r.y1(b.box.y1);
+    r.distance(b.distance);
+    r.visible_fraction(b.visible_fraction);
+    m.items().push_back(std::move(r));
+  }
+  return m;
+}
+
+}  // namespace roadwork::dds

@@ -14,6 +14,7 @@
 #include "roadwork_msgs/msg/GeoOrigin.h"
 #include "roadwork_msgs/msg/LidarObjects.h"
 #include "roadwork_msgs/msg/Roadworks.h"
+#include "roadwork_msgs/msg/TruthBoxes.h"
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/CompressedImage.h"
 #include "sensor_msgs/msg/Image.h"
@@ -61,6 +62,8 @@ roadwork_msgs::msg::dds_::LidarObjects_ to_ros(const LidarObjects& o, Timestamp 
 bool from_ros(const roadwork_msgs::msg::dds_::Detections_& m, Detections* out, Timestamp* stamp, std::string* why);
 roadwork_msgs::msg::dds_::Detections_ to_ros(const Detections& d, Timestamp stamp);
 bool from_ros(const roadwork_msgs::msg::dds_::Roadworks_& m, Roadworks* out, Timestamp* stamp, std::string* why);
+bool from_ros(const roadwork_msgs::msg::dds_::TruthBoxes_& m, TruthBoxes* out, Timestamp* stamp, std::string* why);
+roadwork_msgs::msg::dds_::TruthBoxes_ to_ros(const TruthBoxes& t, Timestamp stamp);
 // With a site's origin known, its hull also in UTM (zone of the origin).
 roadwork_msgs::msg::dds_::Roadworks_ to_ros(const Roadworks& r, Timestamp stamp);
 

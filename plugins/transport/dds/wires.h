@@ -13,6 +13,7 @@
 #include "roadwork_msgs/msg/GeoOriginPubSubTypes.h"
 #include "roadwork_msgs/msg/LidarObjectsPubSubTypes.h"
 #include "roadwork_msgs/msg/RoadworksPubSubTypes.h"
+#include "roadwork_msgs/msg/TruthBoxesPubSubTypes.h"
 #include "ros2_convert.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
@@ -164,6 +165,8 @@ constexpr char kDetectionsPort[] = "DETECTIONS", kDetectionsTopic[] = "/roadwork
                kDetectionsType[] = "roadwork_msgs/msg/Detections";
 constexpr char kRoadworksPort[] = "ROADWORKS", kActiveTopic[] = "/roadwork/active",
                kFinishedTopic[] = "/roadwork/finished", kRoadworksType[] = "roadwork_msgs/msg/Roadworks";
+constexpr char kTruthPort[] = "TRUTH", kTruthTopic[] = "/sim/camera/truth",
+               kTruthType[] = "roadwork_msgs/msg/TruthBoxes";
 namespace rm = roadwork_msgs::msg::dds_;
 // The geo origin and finished roadworks are latched (transient local) by default: a late joiner
 // must still learn where the frame is and which sites were reported.
@@ -177,5 +180,8 @@ using ActiveWire = ProjectWire<roadwork::Roadworks, rm::Roadworks_, rm::Roadwork
                                kActiveTopic, false, kRoadworksType>;
 using FinishedWire = ProjectWire<roadwork::Roadworks, rm::Roadworks_, rm::Roadworks_PubSubType, kRoadworksPort,
                                  kFinishedTopic, true, kRoadworksType>;
+
+using TruthWire = ProjectWire<roadwork::TruthBoxes, rm::TruthBoxes_, rm::TruthBoxes_PubSubType, kTruthPort,
+                              kTruthTopic, false, kTruthType>;
 
 }  // namespace roadwork::dds::wire
