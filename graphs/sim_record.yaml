@@ -34,5 +34,5 @@ nodes:
   - name: recorder
     type: bag.recorder
     options: {bag: $(bag), storage: $(storage), compression: $(compression)}
-    inputs: {OBJECTS: lidar/objects, DETECTIONS: detections, INFO: camera/info, ODOM: odom, ORIGIN: geo/origin,
-             FINISHED: roadworks/finished}
+    inputs: {IMAGE: camera/image, OBJECTS: lidar/objects, DETECTIONS: detections, INFO: camera/info, ODOM: odom,
+             ORIGIN: geo/origin, FINISHED: roadworks/finished}

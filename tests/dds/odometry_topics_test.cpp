@@ -161,3 +161,50 @@ TEST(DdsOdometry, ABareRos2PeerFeedsTheGraphAndReadsWhatItPublishes) {
 }
 
 }  // namespace
+
+namespace {
+
+// A publisher that goes away and comes back: the graph keeps running and takes up the new one.
+TEST(DdsOdometry, APublisherThatLeavesAndComesBackIsTakenUpAgain) {
+  const int domain = 20 + static_cast<int>(getpid() % 70);
+  fdds::DomainParticipant* peer = loopback_participant(domain);
+  ASSERT_NE(peer, nullptr);
+  fdds::TypeSupport type(new nav_msgs::msg::dds_::Odometry_PubSubType());
+  type.register_type(peer);
+  fdds::Topic* topic = peer->create_topic("rt/vehicle/odom", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Publisher* pub = peer->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  wq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+
+  std::thread publisher([&] {
+    int next = 0;
+    for (int round = 0; round < 2; ++round) {
+      fdds::DataWriter* writer = pub->create_datawriter(topic, wq);
+      fdds::PublicationMatchedStatus st;
+      wait_for([&] { return writer->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count > 0; }, 15);
+      for (int i = 0; i < 3; ++i) {
+        Odom m = message(next++);
+        writer->write(&m);
+      }
+      writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+      pub->delete_datawriter(writer);  // gone ...
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // ... for half a second
+    }
+  });
+  roadwork::testing::GraphRunner g("tests/dds/graphs/odometry_relay.yaml");
+  g.set("domain", std::to_string(domain)).set("count", "6").set("transient_local", "true");
+  g.set("odom_out.wait_for_readers", "0");  // nobody reads the relay's output here
+  g.collect("odom").realtime();
+  const roadwork::Status st = g.run();
+  publisher.join();
+  ASSERT_TRUE(st.is_ok()) << g.errors();
+  const auto got = g.packets_as<roadwork::Odometry>("odom");
+  ASSERT_EQ(got.size(), 6u);
+  for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(got[i]->speed, 10.0 + i);
+  peer->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(peer);
+}
+
+}  // namespace

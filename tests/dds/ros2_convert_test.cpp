@@ -215,3 +215,49 @@ TEST(Ros2Convert, LidarObjectsAndRoadworksGoThereAndBackExactly) {
 }
 
 }  // namespace
+
+#include "cdr.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+
+namespace {
+
+// The CDR layout of a ROS 2 message, byte for byte as rmw_fastrtps writes it: a 4-byte
+// encapsulation header (CDR little endian), then the fields in order, aligned to their size.
+TEST(Ros2Cdr, PointCloud2HasTheRos2LayoutAndComesBack) {
+  sensor_msgs::msg::dds_::PointCloud2_ m;
+  m.header().stamp().sec(3);
+  m.header().stamp().nanosec(4);
+  m.header().frame_id("lidar");
+  m.height(1);
+  m.width(2);
+  sensor_msgs::msg::dds_::PointField_ x;
+  x.name("x");
+  x.offset(0);
+  x.datatype(7);
+  x.count(1);
+  m.fields().push_back(x);
+  m.point_step(4);
+  m.row_step(8);
+  m.data({1, 2, 3, 4, 5, 6, 7, 8});
+  m.is_dense(true);
+  std::vector<std::uint8_t> b;
+  ASSERT_TRUE((roadwork::dds::encode_cdr<sensor_msgs::msg::dds_::PointCloud2_PubSubType>(m, &b)));
+  const std::vector<std::uint8_t> head = {0x00, 0x01, 0x00, 0x00,  // CDR_LE encapsulation
+                                          3, 0, 0, 0, 4, 0, 0, 0,  // stamp.sec, stamp.nanosec
+                                          6, 0, 0, 0, 'l', 'i', 'd', 'a', 'r', 0};  // frame_id with its NUL
+  ASSERT_GE(b.size(), head.size());
+  EXPECT_EQ(std::vector<std::uint8_t>(b.begin(), b.begin() + static_cast<long>(head.size())), head);
+  sensor_msgs::msg::dds_::PointCloud2_ back;
+  std::string why;
+  ASSERT_TRUE((roadwork::dds::decode_cdr<sensor_msgs::msg::dds_::PointCloud2_PubSubType>(b.data(), b.size(), &back, &why)))
+      << why;
+  EXPECT_EQ(back.fields()[0].name(), "x");
+  EXPECT_EQ(back.data(), m.data());
+  EXPECT_TRUE(back.is_dense());
+  // Cut short anywhere: refused, never a crash.
+  for (size_t n = 0; n < b.size(); ++n)
+    EXPECT_FALSE((roadwork::dds::decode_cdr<sensor_msgs::msg::dds_::PointCloud2_PubSubType>(b.data(), n, &back, &why)))
+        << n;
+}
+
+}  // namespace

@@ -54,6 +54,9 @@ class Reader {
   virtual const std::vector<TopicInfo>& topics() const = 0;
   // False at the end or on an error (then error() is non-empty).
   virtual bool next(Message* m) = 0;
+  // Only these topics (by index) from next() on; the others are passed over without reading their
+  // data. Empty: every topic.
+  virtual void only_topics(const std::vector<int>& topics) = 0;
   virtual const std::string& error() const = 0;
   virtual const BagSummary& summary() const = 0;
 };

@@ -150,6 +150,10 @@ class Player : public roadwork::Node {
                                p.port);
       codecs_[found] = {p.port, std::move(codec)};
     }
+    wanted_.clear();
+    for (size_t i = 0; i < codecs_.size(); ++i)
+      if (codecs_[i].codec) wanted_.push_back(static_cast<int>(i));
+    reader_->only_topics(wanted_.empty() ? std::vector<int>{-1} : wanted_);
     const auto& s = reader_->summary();
     const double start = o.get_double("start_s"), end = o.get_double("end_s");
     from_ns_ = s.start_ns + static_cast<std::int64_t>(start * 1e9);
@@ -169,6 +173,7 @@ class Player : public roadwork::Node {
         std::string error;
         reader_ = roadwork::bag::Reader::open(path_, &error);
         if (!reader_) return Status::not_found(error);
+        reader_->only_topics(wanted_.empty() ? std::vector<int>{-1} : wanted_);
         eof_ = false;
         offset_ += span_;
         return Status::ok();
@@ -247,6 +252,7 @@ class Player : public roadwork::Node {
   std::string path_;
   std::unique_ptr<roadwork::bag::Reader> reader_;
   std::vector<Slot> codecs_;  // per bag topic
+  std::vector<int> wanted_;   // the topics played
   std::deque<Pending> pending_;
   std::map<std::string, Timestamp> last_stamp_;
   bool receive_time_ = false, skip_bad_ = false, eof_ = false;

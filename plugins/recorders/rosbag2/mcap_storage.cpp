@@ -4,7 +4,11 @@
 // Data End, a summary section (Schemas, Channels, Statistics, Chunk Indexes), Summary Offsets and
 // the Footer. The reader reads the data section front to back, chunked or not, and checks every
 // length against what is left, every chunk's CRC and decompressed size before it allocates.
+#include <fcntl.h>
 #include <lz4frame.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 #include <zstd.h>
 
@@ -307,37 +311,56 @@ struct View {
 
 class McapReader : public Reader {
  public:
+  ~McapReader() override {
+    if (base_) munmap(const_cast<std::uint8_t*>(base_), size_);
+  }
+
   bool open(const std::string& file, std::string* error) {
+    // Mapped, not read: a bag of camera frames is gigabytes, and the page cache has it already.
     file_ = file;
-    std::FILE* f = std::fopen(file.c_str(), "rb");
-    if (!f) return fail(error, "cannot open");
-    std::fseek(f, 0, SEEK_END);
-    const long size = std::ftell(f);
-    std::fseek(f, 0, SEEK_SET);
-    if (size < 0) {
-      std::fclose(f);
+    const int fd = ::open(file.c_str(), O_RDONLY);
+    if (fd < 0) return fail(error, "cannot open");
+    struct stat st {};
+    if (fstat(fd, &st) != 0) {
+      ::close(fd);
       return fail(error, "cannot read its size");
     }
-    data_.resize(static_cast<size_t>(size));
-    const size_t got = size > 0 ? std::fread(data_.data(), 1, data_.size(), f) : 0;
-    std::fclose(f);
-    if (got != data_.size()) return fail(error, "short read");
-    if (data_.size() < 8 || std::memcmp(data_.data(), kMagic, 8) != 0)
-      return fail(error, data_.empty() ? "empty file" : "not an MCAP file (bad magic)");
-    top_ = View{data_.data() + 8, data_.size() - 8};
+    size_ = static_cast<size_t>(st.st_size);
+    if (size_ > 0) {
+      void* p = mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+      if (p == MAP_FAILED) {
+        ::close(fd);
+        return fail(error, "cannot map it into memory");
+      }
+      base_ = static_cast<const std::uint8_t*>(p);
+      madvise(p, size_, MADV_SEQUENTIAL);
+    }
+    ::close(fd);
+    if (size_ < 8 || std::memcmp(base_, kMagic, 8) != 0)
+      return fail(error, size_ == 0 ? "empty file" : "not an MCAP file (bad magic)");
     summary_.path = file;
     summary_.storage = Storage::kMcap;
-    summary_.bytes = data_.size();
-    // One pass for the topics and counts (summary()), then rewind for next().
-    Message m;
-    while (next(&m)) {
-      ++summary_.message_count;
-      ++summary_.topics[m.topic].message_count;
-      summary_.start_ns = summary_.message_count == 1 ? m.time_ns : std::min(summary_.start_ns, m.time_ns);
-      summary_.end_ns = summary_.message_count == 1 ? m.time_ns : std::max(summary_.end_ns, m.time_ns);
+    summary_.bytes = size_;
+    if (!read_summary()) {
+      // No summary section with statistics (an unfinished file): one pass over the data for the
+      // topics and counts, which also finds a truncated or corrupt file before the first message.
+      summary_.topics.clear();
+      summary_.message_count = 0;
+      channels_.clear();
+      schemas_.clear();
+      top_ = View{base_ + 8, size_ - 8};
+      skip_data_ = true;
+      Message m;
+      while (next(&m)) {
+        ++summary_.message_count;
+        ++summary_.topics[m.topic].message_count;
+        summary_.start_ns = summary_.message_count == 1 ? m.time_ns : std::min(summary_.start_ns, m.time_ns);
+        summary_.end_ns = summary_.message_count == 1 ? m.time_ns : std::max(summary_.end_ns, m.time_ns);
+      }
+      if (!error_.empty()) return fail(error, error_.substr(file_.size() + 2));
+      skip_data_ = false;
     }
-    if (!error_.empty()) return fail(error, error_.substr(file_.size() + 2));
-    top_ = View{data_.data() + 8, data_.size() - 8};
+    top_ = View{base_ + 8, size_ - 8};
     inner_ = View{};
     counting_ = false;
     done_ = false;
@@ -348,6 +371,11 @@ class McapReader : public Reader {
   const std::vector<TopicInfo>& topics() const override { return summary_.topics; }
   const BagSummary& summary() const override { return summary_; }
   const std::string& error() const override { return error_; }
+  void only_topics(const std::vector<int>& topics) override {
+    wanted_.assign(topics.empty() ? 0 : summary_.topics.size(), 0);
+    for (int t : topics)
+      if (t >= 0 && t < static_cast<int>(wanted_.size())) wanted_[t] = 1;
+  }
 
   bool next(Message* m) override {
     while (error_.empty()) {
@@ -360,15 +388,67 @@ class McapReader : public Reader {
         if (!done_) error_ = file_ + ": ends without a footer (truncated?)";
         return false;
       }
-      if (record(top_, "byte " + std::to_string(top_.p - data_.data()), m)) return true;
+      if (record(top_, "byte " + std::to_string(top_.p - base_), m)) return true;
     }
     return false;
   }
 
  private:
+  // Topics and counts from the summary section (Schema, Channel and Statistics records), located
+  // by the footer; false when the file has none, or none with statistics.
+  bool read_summary() {
+    constexpr size_t kFooterRecord = 1 + 8 + 8 + 8 + 4;
+    if (size_ < 8 + kFooterRecord + 8 || std::memcmp(base_ + size_ - 8, kMagic, 8) != 0) return false;
+    View footer{base_ + size_ - 8 - kFooterRecord, kFooterRecord};
+    if (footer.get<std::uint8_t>() != kFooter || footer.get<std::uint64_t>() != 20) return false;
+    const auto summary_start = footer.get<std::uint64_t>();
+    const auto offsets_start = footer.get<std::uint64_t>();
+    const size_t end = offsets_start ? static_cast<size_t>(offsets_start) : size_ - 8 - kFooterRecord;
+    if (summary_start == 0 || summary_start < 8 || summary_start > end || end > size_) return false;
+    View v{base_ + summary_start, end - static_cast<size_t>(summary_start)};
+    bool stats = false;
+    Message unused;
+    while (v.ok && v.n > 0 && error_.empty()) {
+      const std::uint8_t* at = v.p;
+      if (v.n >= 9 && at[0] == kStatistics) {
+        v.get<std::uint8_t>();
+        View body = v.take(v.get<std::uint64_t>());
+        summary_.message_count = body.get<std::uint64_t>();
+        body.get<std::uint16_t>();
+        body.get<std::uint32_t>();
+        body.get<std::uint32_t>();
+        body.get<std::uint32_t>();
+        body.get<std::uint32_t>();
+        summary_.start_ns = static_cast<std::int64_t>(body.get<std::uint64_t>());
+        summary_.end_ns = static_cast<std::int64_t>(body.get<std::uint64_t>());
+        View counts = body.take(body.get<std::uint32_t>());
+        while (counts.ok && counts.n > 0) {
+          const auto ch = counts.get<std::uint16_t>();
+          const auto n = counts.get<std::uint64_t>();
+          auto c = channels_.find(ch);
+          if (counts.ok && c != channels_.end()) summary_.topics[c->second].message_count = n;
+        }
+        stats = body.ok && counts.ok;
+        continue;
+      }
+      if (v.n >= 9 && (at[0] == kSchema || at[0] == kChannel)) {
+        record(v, "summary byte " + std::to_string(at - base_), &unused);
+        continue;
+      }
+      v.get<std::uint8_t>();
+      v.take(v.get<std::uint64_t>());
+    }
+    if (!error_.empty() || !v.ok || !stats) {
+      error_.clear();
+      return false;
+    }
+    if (summary_.message_count == 0) summary_.start_ns = summary_.end_ns = 0;
+    return true;
+  }
+
   // Reads one record from `v`; true when it was a message (in *m).
   bool record(View& v, const std::string& where, Message* m) {
-    const size_t at = static_cast<size_t>(v.p - data_.data());
+    const size_t at = static_cast<size_t>(v.p - base_);
     const auto op = v.get<std::uint8_t>();
     const auto len = v.get<std::uint64_t>();
     View body = v.take(len);
@@ -421,12 +501,15 @@ class McapReader : public Reader {
         body.get<std::uint64_t>();  // publish time
         if (!body.ok) return bad(where, "a malformed Message record");
         auto c = channels_.find(ch);
+        if (c != channels_.end() && !wanted_.empty() &&
+            (c->second >= static_cast<int>(wanted_.size()) || !wanted_[c->second]))
+          return false;  // a topic not asked for: passed over
         if (c == channels_.end())
           return bad(where, "message " + std::to_string(messages_) + " on channel " + std::to_string(ch) +
                                 ", which no Channel record defined before it");
         m->topic = c->second;
         m->time_ns = static_cast<std::int64_t>(log_time);
-        m->data.assign(body.p, body.p + body.n);
+        if (!skip_data_) m->data.assign(body.p, body.p + body.n);
         ++messages_;
         return true;
       }
@@ -442,9 +525,10 @@ class McapReader : public Reader {
         if (raw_size > kMaxChunk) return bad(where, "a chunk of " + std::to_string(raw_size) + " bytes (limit 1 GiB)");
         chunk_at_ = at;
         if (counting_ && !comp.empty()) summary_.compression = comp;
+        const std::uint8_t* records = chunk_.data();
         if (comp.empty()) {
           if (raw_size != recs.n) return bad(where, "a chunk whose size does not match its records");
-          chunk_.assign(recs.p, recs.p + recs.n);
+          records = recs.p;  // read in place
         } else if (comp == "zstd") {
           chunk_.resize(static_cast<size_t>(raw_size));
           const size_t n = ZSTD_decompress(chunk_.data(), chunk_.size(), recs.p, recs.n);
@@ -460,9 +544,11 @@ class McapReader : public Reader {
         } else {
           return bad(where, "a chunk compressed with '" + comp + "' (this reader knows zstd and lz4)");
         }
-        if (crc != 0 && crc32(0L, chunk_.data(), static_cast<uInt>(chunk_.size())) != crc)
+        if (!comp.empty()) records = chunk_.data();
+        const size_t n = static_cast<size_t>(raw_size);
+        if (crc != 0 && crc32(0L, records, static_cast<uInt>(n)) != crc)
           return bad(where, "a chunk whose CRC does not match (corrupt)");
-        inner_ = View{chunk_.data(), chunk_.size()};
+        inner_ = View{records, n};
         // The chunk's records are addressed from the chunk's own start for error messages.
         return false;
       }
@@ -487,10 +573,13 @@ class McapReader : public Reader {
   }
 
   std::string file_;
-  std::vector<std::uint8_t> data_, chunk_;
+  const std::uint8_t* base_ = nullptr;  // the mapped file
+  size_t size_ = 0;
+  std::vector<std::uint8_t> chunk_;  // a decompressed chunk
   View top_, inner_;
   size_t chunk_at_ = 0;
-  bool done_ = false, counting_ = true;
+  bool done_ = false, counting_ = true, skip_data_ = false;
+  std::vector<char> wanted_;  // per topic; empty: all
   std::uint64_t messages_ = 0;
   std::map<std::uint16_t, std::array<std::string, 3>> schemas_;
   std::map<std::uint16_t, int> channels_;

@@ -5,6 +5,7 @@
 // dies loses at most the open transaction.
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <map>
 
 #include "storage.h"
@@ -70,6 +71,21 @@ class Sqlite3Reader : public Reader {
   const std::vector<TopicInfo>& topics() const override { return summary_.topics; }
   const BagSummary& summary() const override { return summary_; }
   const std::string& error() const override { return error_; }
+
+  void only_topics(const std::vector<int>& topics) override {
+    // The query again, from where it stands, with a topic_id IN (...) that spares sqlite the
+    // blobs of the other topics.
+    std::string ids;
+    for (const auto& [id, index] : index_)
+      if (std::find(topics.begin(), topics.end(), index) != topics.end()) ids += (ids.empty() ? "" : ",") + std::to_string(id);
+    if (topics.empty() || !stmt_) return;
+    sqlite3_finalize(stmt_);
+    stmt_ = nullptr;
+    const std::string sql = "SELECT topic_id, timestamp, data, id FROM messages WHERE topic_id IN (" +
+                            (ids.empty() ? std::string("-1") : ids) + ") ORDER BY timestamp, id";
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK)
+      error_ = file_ + ": reading messages: " + sqlite3_errmsg(db_);
+  }
 
   bool next(Message* m) override {
     if (!stmt_ || !error_.empty()) return false;

@@ -30,6 +30,10 @@ std::shared_ptr<Participant> Participant::create(int domain, TransportKind trans
     // participants on 127.0.0.1, since multicast does not travel on the loopback interface.
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    // A camera frame is 5 MB in 64 KB fragments: socket buffers of the default size overflow
+    // at once and every lost fragment waits for a repair. The kernel caps the request at
+    // net.core.rmem_max / wmem_max.
+    udp->sendBufferSize = udp->receiveBufferSize = 16u << 20;
     qos.transport().use_builtin_transports = false;
     qos.transport().user_transports.push_back(udp);
     eprosima::fastrtps::rtps::Locator_t peer;
@@ -41,7 +45,11 @@ std::shared_ptr<Participant> Participant::create(int domain, TransportKind trans
     qos.wire_protocol().default_unicast_locator_list.push_back(local);
   } else if (transport == TransportKind::kSharedMemory) {
     qos.transport().use_builtin_transports = false;
-    qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    // Segments large enough for camera frames (the default 512 KB segment takes no 5 MB message).
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    shm->segment_size(64u << 20);
+    shm->max_message_size(32u << 20);
+    qos.transport().user_transports.push_back(shm);
   }
   fdds::DomainParticipant* p = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
   if (!p) {
@@ -74,6 +82,9 @@ fdds::DataWriterQos writer_qos(const QosChoice& q) {
   w.history().kind = q.depth > 0 ? fdds::KEEP_LAST_HISTORY_QOS : fdds::KEEP_ALL_HISTORY_QOS;
   if (q.depth > 0) w.history().depth = q.depth;
   w.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  // Repairs after 100 ms rather than Fast DDS's 3 s heartbeat: a lost fragment of a frame
+  // otherwise stalls the stream for seconds.
+  w.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
   return w;
 }
 

@@ -125,27 +125,58 @@ int channels_of(const std::string& encoding) {
 
 }  // namespace
 
-bool from_ros(const sensor_msgs::msg::dds_::Image_& m, Image* out, Timestamp* stamp, std::string* why) {
+namespace {
+
+// The checks of an Image message; the bytes of step x height it holds, or 0 with the reason.
+std::uint64_t check_image(const sensor_msgs::msg::dds_::Image_& m, std::string* why);
+
+}  // namespace
+
+bool from_ros_taking(sensor_msgs::msg::dds_::Image_& m, Image* out, Timestamp* stamp, std::string* why) {
   if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  const std::uint64_t need = check_image(m, why);
+  if (need == 0) return false;
+  out->width = static_cast<int>(m.width());
+  out->height = static_cast<int>(m.height());
+  out->encoding = m.encoding();
+  out->step = static_cast<int>(m.step());
+  out->data.swap(m.data());
+  out->data.resize(static_cast<size_t>(need));
+  out->frame_id = m.header().frame_id();
+  return true;
+}
+
+namespace {
+
+std::uint64_t check_image(const sensor_msgs::msg::dds_::Image_& m, std::string* why) {
   const int ch = channels_of(m.encoding());
   if (ch == 0) {
     *why = "encoding '" + m.encoding() + "' is not one of bgr8, rgb8, mono8";
-    return false;
+    return 0;
   }
   if (m.width() == 0 || m.height() == 0 || m.width() > 65535 || m.height() > 65535) {
     *why = "image size " + std::to_string(m.width()) + "x" + std::to_string(m.height()) + " out of range";
-    return false;
+    return 0;
   }
   const std::uint64_t row = static_cast<std::uint64_t>(m.width()) * static_cast<std::uint64_t>(ch);
   if (m.step() < row) {
     *why = "step " + std::to_string(m.step()) + " is less than width x channels (" + std::to_string(row) + ")";
-    return false;
+    return 0;
   }
   const std::uint64_t need = static_cast<std::uint64_t>(m.step()) * m.height();
   if (m.data().size() < need) {
     *why = "data has " + std::to_string(m.data().size()) + " bytes, step x height is " + std::to_string(need);
-    return false;
+    return 0;
   }
+  return need;
+}
+
+}  // namespace
+
+bool from_ros(const sensor_msgs::msg::dds_::Image_& m, Image* out, Timestamp* stamp, std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  const std::uint64_t need = check_image(m, why);
+  if (need == 0) return false;
   out->width = static_cast<int>(m.width());
   out->height = static_cast<int>(m.height());
   out->encoding = m.encoding();

@@ -42,6 +42,8 @@ sensor_msgs::msg::dds_::NavSatFix_ to_ros(const GnssFix& g, Timestamp stamp, con
 // sensor_msgs/Image: bgr8, rgb8 and mono8 (8 bits, so is_bigendian does not matter), the data at
 // least step x height bytes with step at least width x channels.
 bool from_ros(const sensor_msgs::msg::dds_::Image_& m, Image* out, Timestamp* stamp, std::string* why);
+// The same, taking the message's pixel buffer instead of copying it (a frame is megabytes).
+bool from_ros_taking(sensor_msgs::msg::dds_::Image_& m, Image* out, Timestamp* stamp, std::string* why);
 sensor_msgs::msg::dds_::Image_ to_ros(const Image& im, Timestamp stamp);
 
 // sensor_msgs/CompressedImage: JPEG or PNG, decoded to bgr8 (mono8 for a grey PNG or JPEG).

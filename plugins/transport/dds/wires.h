@@ -88,8 +88,9 @@ struct ImageWire {
   static constexpr const char* kPort = "IMAGE";
   static constexpr const char* kTopic = "/camera/image_raw";
   static constexpr bool kLatched = false;
-  static bool from(const Ros& m, Sdk* v, Timestamp* t, std::string* why, const Config&) {
-    return roadwork::dds::from_ros(m, v, t, why);
+  // Takes the message's pixels rather than copying them: the message is not used again.
+  static bool from(Ros& m, Sdk* v, Timestamp* t, std::string* why, const Config&) {
+    return roadwork::dds::from_ros_taking(m, v, t, why);
   }
   static Ros to(const Sdk& v, Timestamp t, const Config&) { return roadwork::dds::to_ros(v, t); }
 };
