@@ -1,8 +1,8 @@
 // 1820x940 bgr8 camera frames from one process to another over Fast DDS, two ways side by side:
 //   bare     the generated sensor_msgs::msg::dds_::Image_ written and taken with the plain DDS
 //            API, the bytes never touched
-//   project  what dds.image_out and dds.image_in do: the SDK Image converted to the message
-//            (to_ros), written, taken and converted back with its checks (from_ros)
+//   project  what dds.image_out and dds.image_in do: the SDK image written straight into the
+//            payload (ImageDirectPubSubType), taken and converted with its checks (from_ros_taking)
 // each over UDP on loopback and over shared memory. Per run: frames/s received when the publisher
 // sends as fast as it can (reliable, keep all, 8 in flight), and latency p50 / p99 (publish to converted
 // frame in the subscriber, CLOCK_MONOTONIC, system-wide) at the camera's 20 frames/s.
@@ -32,6 +32,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "image_direct.h"
 #include "participant.h"
 #include "ros2_convert.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
@@ -60,7 +61,7 @@ struct Endpoint {
   fdds::DataReader* reader = nullptr;
 };
 
-Endpoint endpoint(int domain, roadwork::dds::TransportKind t, bool writer) {
+Endpoint endpoint(int domain, roadwork::dds::TransportKind t, bool writer, bool project) {
   Endpoint e;
   std::string error;
   e.participant = roadwork::dds::Participant::create(domain, t, "bench", &error);
@@ -68,7 +69,8 @@ Endpoint endpoint(int domain, roadwork::dds::TransportKind t, bool writer) {
     std::fprintf(stderr, "bench_dds_images: %s\n", error.c_str());
     std::exit(1);
   }
-  fdds::TypeSupport type(new sensor_msgs::msg::dds_::Image_PubSubType());
+  fdds::TypeSupport type(project ? static_cast<fdds::TopicDataType*>(new roadwork::dds::ImageDirectPubSubType())
+                                 : new sensor_msgs::msg::dds_::Image_PubSubType());
   type.register_type(e.participant->get());
   e.topic = e.participant->get()->create_topic("rt/bench/image", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   // Reliable, keep all, at most 8 frames in flight: a writer ahead of its reader waits, so the
@@ -92,7 +94,7 @@ Endpoint endpoint(int domain, roadwork::dds::TransportKind t, bool writer) {
 
 // Child: takes frames until `count` arrived or 30 s passed; writes "received fps p50 p99" to fd.
 void subscriber(int domain, roadwork::dds::TransportKind t, bool project, int count, int fd) {
-  Endpoint e = endpoint(domain, t, false);
+  Endpoint e = endpoint(domain, t, false, project);
   std::vector<double> latency_ms;
   Img msg;
   fdds::SampleInfo info;
@@ -148,7 +150,7 @@ Result run(int domain, roadwork::dds::TransportKind t, bool project, int count, 
   pid_t pid = 0;
   if (posix_spawn(&pid, g_self.c_str(), nullptr, nullptr, argv.data(), environ) != 0) std::exit(1);
   close(pipefd[1]);
-  Endpoint e = endpoint(domain, t, true);
+  Endpoint e = endpoint(domain, t, true, project);
   fdds::PublicationMatchedStatus st;
   const std::int64_t give_up = now_ns() + 20000000000LL;
   while (now_ns() < give_up && (e.writer->get_publication_matched_status(st) != ReturnCode_t::RETCODE_OK || st.current_count < 1))
@@ -170,7 +172,7 @@ Result run(int domain, roadwork::dds::TransportKind t, bool project, int count, 
     }
     const std::int64_t t = now_ns();
     if (project) {
-      Img m = roadwork::dds::to_ros(frame, t);
+      roadwork::dds::DirectImage m{&frame, t};  // as dds.image_out writes
       e.writer->write(&m);
     } else {
       bare.header().stamp().sec(static_cast<std::int32_t>(t / 1000000000LL));

@@ -208,3 +208,79 @@ TEST(DdsOdometry, APublisherThatLeavesAndComesBackIsTakenUpAgain) {
 }
 
 }  // namespace
+
+#include "sensor_msgs/msg/ImagePubSubTypes.h"
+
+namespace {
+
+// Camera frames through dds.image_in -> dds.image_out (which writes straight from the SDK
+// image): a plain ROS 2 subscriber gets the peer's pixels, sizes and stamps back unchanged.
+TEST(DdsImage, FramesFromABarePeerComeBackThroughTheGraphUnchanged) {
+  const int domain = 100 + static_cast<int>((getpid() + 37) % 100);
+  constexpr int kCount = 5;
+  fdds::DomainParticipant* peer = loopback_participant(domain);
+  ASSERT_NE(peer, nullptr);
+  fdds::TypeSupport type(new sensor_msgs::msg::dds_::Image_PubSubType());
+  type.register_type(peer);
+  fdds::Topic* in = peer->create_topic("rt/vehicle/image", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* out = peer->create_topic("rt/roadwork/image", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  wq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  rq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  fdds::DataWriter* writer = peer->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(in, wq);
+  fdds::DataReader* reader = peer->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(out, rq);
+  ASSERT_TRUE(writer && reader);
+  auto frame = [](int i) {
+    sensor_msgs::msg::dds_::Image_ m;
+    m.header().stamp().sec(50 + i);
+    m.header().frame_id("camera");
+    m.width(64);
+    m.height(48);
+    m.encoding(i % 2 ? "rgb8" : "bgr8");
+    m.step(64 * 3);
+    std::vector<std::uint8_t> px(64 * 3 * 48);
+    for (size_t k = 0; k < px.size(); ++k) px[k] = static_cast<std::uint8_t>(k * 13 + i);
+    m.data(px);
+    return m;
+  };
+  std::thread publisher([&] {
+    fdds::PublicationMatchedStatus st;
+    wait_for([&] { return writer->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count > 0; }, 15);
+    for (int i = 0; i < kCount; ++i) {
+      auto m = frame(i);
+      writer->write(&m);
+    }
+  });
+  roadwork::testing::GraphRunner g("tests/dds/graphs/image_relay.yaml");
+  g.set("domain", std::to_string(domain)).set("count", std::to_string(kCount)).set("transient_local", "true");
+  g.realtime();
+  const roadwork::Status st = g.run();
+  publisher.join();
+  ASSERT_TRUE(st.is_ok()) << g.errors();
+  std::vector<sensor_msgs::msg::dds_::Image_> back;
+  wait_for([&] {
+    sensor_msgs::msg::dds_::Image_ m;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) back.push_back(m);
+    return back.size() >= static_cast<size_t>(kCount);
+  }, 10);
+  ASSERT_EQ(back.size(), static_cast<size_t>(kCount));
+  for (int i = 0; i < kCount; ++i) {
+    const auto want = frame(i);
+    EXPECT_EQ(back[i].header().stamp().sec(), want.header().stamp().sec());
+    EXPECT_EQ(back[i].encoding(), want.encoding());
+    EXPECT_EQ(back[i].width(), 64u);
+    EXPECT_EQ(back[i].step(), want.step());
+    EXPECT_EQ(back[i].data(), want.data());
+  }
+  peer->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(peer);
+}
+
+}  // namespace

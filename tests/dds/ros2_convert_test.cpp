@@ -261,3 +261,30 @@ TEST(Ros2Cdr, PointCloud2HasTheRos2LayoutAndComesBack) {
 }
 
 }  // namespace
+
+#include "image_direct.h"
+
+namespace {
+
+// dds.image_out writes the SDK image straight into the payload: the bytes must be those of the
+// generated sensor_msgs Image_ type, which any ROS 2 reader uses.
+TEST(Ros2Cdr, AnImageWrittenStraightFromTheSdkHasTheGeneratedTypesBytes) {
+  for (const std::string frame : {"camera", "cam", ""}) {
+    roadwork::Image im;
+    im.width = 5;
+    im.height = 3;
+    im.encoding = frame.size() % 2 ? "rgb8" : "bgr8";
+    im.step = 15;
+    im.frame_id = frame;
+    im.data.resize(45);
+    for (size_t i = 0; i < im.data.size(); ++i) im.data[i] = static_cast<std::uint8_t>(i * 7);
+    std::vector<std::uint8_t> direct, generated;
+    ASSERT_TRUE((roadwork::dds::encode_cdr<roadwork::dds::ImageDirectPubSubType>(
+        roadwork::dds::DirectImage{&im, 1234567890123LL}, &direct)));
+    ASSERT_TRUE((roadwork::dds::encode_cdr<sensor_msgs::msg::dds_::Image_PubSubType>(
+        roadwork::dds::to_ros(im, 1234567890123LL), &generated)));
+    EXPECT_EQ(direct, generated) << "frame_id '" << frame << "'";
+  }
+}
+
+}  // namespace

@@ -290,7 +290,7 @@ class TopicOut : public roadwork::Node {
   Status process(Context& ctx) override {
     const auto* v = ctx.get<typename Wire::Sdk>(Wire::kPort);
     if (!v) return Status::ok();
-    typename Wire::Ros msg = Wire::to(*v, ctx.timestamp(), config_);
+    auto msg = Wire::to(*v, ctx.timestamp(), config_);
     if (!writer_->write(&msg)) return Status::internal("DDS write failed on " + e_.topic_name, Wire::kPort);
     return Status::ok();
   }

@@ -14,6 +14,7 @@
 #include "roadwork_msgs/msg/LidarObjectsPubSubTypes.h"
 #include "roadwork_msgs/msg/RoadworksPubSubTypes.h"
 #include "roadwork_msgs/msg/TruthBoxesPubSubTypes.h"
+#include "image_direct.h"
 #include "ros2_convert.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
@@ -83,7 +84,7 @@ struct ImageWire {
   static constexpr const char* kRosType = "sensor_msgs/msg/Image";
   using Sdk = roadwork::Image;
   using Ros = sensor_msgs::msg::dds_::Image_;
-  using PubSub = sensor_msgs::msg::dds_::Image_PubSubType;
+  using PubSub = roadwork::dds::ImageDirectPubSubType;  // writes straight from the SDK image
   using Config = NoConfig;
   static constexpr const char* kPort = "IMAGE";
   static constexpr const char* kTopic = "/camera/image_raw";
@@ -92,7 +93,7 @@ struct ImageWire {
   static bool from(Ros& m, Sdk* v, Timestamp* t, std::string* why, const Config&) {
     return roadwork::dds::from_ros_taking(m, v, t, why);
   }
-  static Ros to(const Sdk& v, Timestamp t, const Config&) { return roadwork::dds::to_ros(v, t); }
+  static roadwork::dds::DirectImage to(const Sdk& v, Timestamp t, const Config&) { return {&v, t}; }
 };
 
 struct CompressedImageWire {
