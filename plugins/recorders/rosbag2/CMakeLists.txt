@@ -12,7 +12,7 @@ endif()
 
 add_library(roadwork_rosbag2 STATIC bag.cpp sqlite3_storage.cpp mcap_storage.cpp metadata.cpp)
 target_include_directories(roadwork_rosbag2 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(roadwork_rosbag2 PRIVATE PkgConfig::ROSBAG_DEPS yaml-cpp)
+target_link_libraries(roadwork_rosbag2 PUBLIC RoadworkSDK::sdk PRIVATE PkgConfig::ROSBAG_DEPS yaml-cpp)
 set_target_properties(roadwork_rosbag2 PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(TARGET roadwork_dds)

@@ -1,10 +1,10 @@
 // metadata.yaml as rosbag2 writes it (format version 5, the one ROS 2 Humble writes and later
-// distributions read), written to a temporary file and renamed into place.
+// distributions read), written atomically (roadwork/output_file.h).
 #include <yaml-cpp/yaml.h>
 
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
+
+#include <roadwork/output_file.h>
 
 #include "storage.h"
 
@@ -43,19 +43,9 @@ bool write_metadata(const std::string& folder, const BagSummary& s, const std::s
   y << YAML::Key << "message_count" << YAML::Value << s.message_count;
   y << YAML::EndMap << YAML::EndSeq;
   y << YAML::EndMap << YAML::EndMap;
-  const std::string path = folder + "/metadata.yaml", tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << y.c_str() << "\n";
-    if (!out.good()) {
-      *error = tmp + ": cannot write";
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    *error = path + ": " + ec.message();
+  const Status st = write_file_atomically(folder + "/metadata.yaml", std::string(y.c_str()) + "\n");
+  if (!st.is_ok()) {
+    *error = st.message();
     return false;
   }
   return true;
