@@ -5,7 +5,8 @@ description: A ROS 2 car's topics (camera, calibration, odometry, ECU objects, g
 #   /odom                    nav_msgs/msg/Odometry, pose in the local frame
 #   /lux/objects             roadwork_msgs/msg/LidarObjects (the Ibeo ECU's object lists)
 #   /roadwork/geo_origin     roadwork_msgs/msg/GeoOrigin (latched)
-# and gets back /roadwork/finished (roadwork_msgs/msg/Roadworks, latched) besides the files.
+# and gets back /roadwork/finished (roadwork_msgs/msg/Roadworks, latched) and /roadwork/hulls
+# (geometry_msgs/msg/PolygonStamped, one a site, for RViz) besides the files.
 #   roadwork run graphs/ros2_vehicle.yaml --realtime --speed 0 --out out/car     (Ctrl-C ends it)
 # A car with a compressed camera stream: type dds.compressed_image_in, topic /camera/image_raw/compressed.
 progress: lidar/objects
@@ -57,5 +58,9 @@ nodes:
     inputs: {ACTIVE: roadworks/active, FINISHED: roadworks/finished}
   - name: report
     type: dds.finished_roadworks_out
+    options: {domain: $(domain), transport: $(transport)}
+    inputs: {ROADWORKS: roadworks/finished}
+  - name: hulls
+    type: dds.roadwork_hulls_out
     options: {domain: $(domain), transport: $(transport)}
     inputs: {ROADWORKS: roadworks/finished}

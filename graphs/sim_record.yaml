@@ -35,4 +35,4 @@ nodes:
     type: bag.recorder
     options: {bag: $(bag), storage: $(storage), compression: $(compression)}
     inputs: {IMAGE: camera/image, OBJECTS: lidar/objects, DETECTIONS: detections, INFO: camera/info, ODOM: odom,
-             ORIGIN: geo/origin, FINISHED: roadworks/finished}
+             ORIGIN: geo/origin, TRACKED: tracked, FINISHED: roadworks/finished}

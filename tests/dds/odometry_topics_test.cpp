@@ -40,6 +40,7 @@ fdds::DomainParticipant* loopback_participant(int domain) {
   fdds::DomainParticipantQos qos;
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  udp->maxInitialPeersRange = 64;  // this process makes many participants, one per test
   qos.transport().use_builtin_transports = false;
   qos.transport().user_transports.push_back(udp);
   eprosima::fastrtps::rtps::Locator_t local;
@@ -278,6 +279,58 @@ TEST(DdsImage, FramesFromABarePeerComeBackThroughTheGraphUnchanged) {
     EXPECT_EQ(back[i].width(), 64u);
     EXPECT_EQ(back[i].step(), want.step());
     EXPECT_EQ(back[i].data(), want.data());
+  }
+  peer->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(peer);
+}
+
+}  // namespace
+
+#include "geometry_msgs/msg/PolygonStampedPubSubTypes.h"
+
+namespace {
+
+// Each finished site's hull as geometry_msgs/PolygonStamped, read by a plain ROS 2 subscriber
+// that joined before the drive (the topic is latched, so it may as well join after).
+TEST(DdsHulls, EveryFinishedSiteArrivesAsAPolygonStamped) {
+  const int domain = 100 + static_cast<int>((getpid() + 59) % 100);
+  fdds::DomainParticipant* peer = loopback_participant(domain);
+  ASSERT_NE(peer, nullptr);
+  fdds::TypeSupport type(new geometry_msgs::msg::dds_::PolygonStamped_PubSubType());
+  ASSERT_EQ(type.get_type_name(), "geometry_msgs::msg::dds_::PolygonStamped_");
+  type.register_type(peer);
+  fdds::Topic* topic = peer->create_topic("rt/roadwork/hulls", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  rq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  fdds::DataReader* reader = peer->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(topic, rq);
+  ASSERT_NE(reader, nullptr);
+
+  roadwork::testing::GraphRunner g("tests/dds/graphs/hulls.yaml");
+  g.set("domain", std::to_string(domain)).set("hulls.wait_for_readers", "1").collect("roadworks/finished");
+  ASSERT_TRUE(g.run().is_ok()) << g.errors();
+  std::vector<roadwork::Roadwork> sites;
+  for (const auto& r : g.packets_as<roadwork::Roadworks>("roadworks/finished"))
+    sites.insert(sites.end(), r->sites.begin(), r->sites.end());
+  ASSERT_FALSE(sites.empty());
+
+  std::vector<geometry_msgs::msg::dds_::PolygonStamped_> got;
+  wait_for([&] {
+    geometry_msgs::msg::dds_::PolygonStamped_ m;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) got.push_back(m);
+    return got.size() >= sites.size();
+  }, 10);
+  ASSERT_EQ(got.size(), sites.size());
+  for (size_t i = 0; i < sites.size(); ++i) {
+    EXPECT_EQ(got[i].header().frame_id(), "map");
+    ASSERT_EQ(got[i].polygon().points().size(), sites[i].hull_world.size());
+    for (size_t k = 0; k < sites[i].hull_world.size(); ++k) {
+      EXPECT_NEAR(got[i].polygon().points()[k].x(), sites[i].hull_world[k].x(), 1e-4);
+      EXPECT_NEAR(got[i].polygon().points()[k].y(), sites[i].hull_world[k].y(), 1e-4);
+    }
   }
   peer->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(peer);

@@ -288,3 +288,41 @@ TEST(Ros2Cdr, AnImageWrittenStraightFromTheSdkHasTheGeneratedTypesBytes) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Ros2Convert, TrackedObjectsGoThereAndBackAndAHullBecomesAPolygonStamped) {
+  roadwork::TrackedObjects t;
+  t.threshold = 3;
+  t.speed = 13.9;
+  t.vehicle_pose = roadwork::Pose2{100.0, -2.0, 0.1};
+  roadwork::TrackedObject o;
+  o.lidar_id = 12;
+  o.class_id = 2;
+  o.detections = 4;
+  o.confirmed = true;
+  o.contour_world = {roadwork::Vec2(101.5, -3.25), roadwork::Vec2(101.75, -3.5)};
+  o.first_seen = 1000;
+  o.last_seen = 2000;
+  t.objects.push_back(o);
+  roadwork::TrackedObjects back;
+  roadwork::Timestamp stamp = 0;
+  std::string why;
+  ASSERT_TRUE(roadwork::dds::from_ros(roadwork::dds::to_ros(t, 3000), &back, &stamp, &why)) << why;
+  EXPECT_EQ(stamp, 3000);
+  EXPECT_EQ(back.threshold, 3);
+  ASSERT_EQ(back.objects.size(), 1u);
+  EXPECT_EQ(back.objects[0].contour_world, o.contour_world);
+  EXPECT_TRUE(back.objects[0].confirmed);
+  EXPECT_EQ(back.objects[0].last_seen, 2000);
+
+  roadwork::Roadwork site;
+  site.hull_world = {roadwork::Vec2(0, 0), roadwork::Vec2(25.5, 0), roadwork::Vec2(25.5, -3.25)};
+  const auto poly = roadwork::dds::hull_polygon(site, 7000000000LL, "map");
+  EXPECT_EQ(poly.header().frame_id(), "map");
+  EXPECT_EQ(poly.header().stamp().sec(), 7);
+  ASSERT_EQ(poly.polygon().points().size(), 3u);
+  EXPECT_FLOAT_EQ(poly.polygon().points()[2].y(), -3.25f);
+}
+
+}  // namespace

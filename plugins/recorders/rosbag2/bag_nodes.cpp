@@ -1,6 +1,7 @@
 // rosbag2 player and recorder (docs/bags.md).
 //   bag.player    a bag's topics onto ports: IMAGE, INFO, OBJECTS, ODOM, FIX, ORIGIN, DETECTIONS
-//   bag.recorder  those ports and the roadworks (ACTIVE, FINISHED) into a bag, CDR as ROS 2 does
+//   bag.recorder  those ports, the tracked objects and the roadworks (ACTIVE, FINISHED) into a
+//                 bag, CDR as ROS 2 does
 // Each port has a `<port>_topic` option (the ROS 2 topic; "" leaves the port out). Messages are
 // converted with the DDS transport's traits (plugins/transport/dds/wires.h), so a bag carries
 // exactly what the DDS topics carry.
@@ -269,7 +270,8 @@ struct RecordedPort {
 const RecordedPort kRecorded[] = {
     {"IMAGE", ImageWire::kTopic},     {"INFO", CameraInfoWire::kTopic}, {"OBJECTS", ObjectsWire::kTopic},
     {"ODOM", OdometryWire::kTopic},   {"FIX", GnssWire::kTopic},        {"ORIGIN", OriginWire::kTopic},
-    {"DETECTIONS", DetectionsWire::kTopic}, {"ACTIVE", ActiveWire::kTopic}, {"FINISHED", FinishedWire::kTopic},
+    {"DETECTIONS", DetectionsWire::kTopic}, {"TRACKED", TrackedWire::kTopic}, {"ACTIVE", ActiveWire::kTopic},
+    {"FINISHED", FinishedWire::kTopic},
 };
 
 class Recorder : public roadwork::Node {
@@ -282,6 +284,7 @@ class Recorder : public roadwork::Node {
     c.input<roadwork::GnssFix>("FIX").trigger().optional_port().describe("as sensor_msgs/NavSatFix");
     c.input<roadwork::GeoOrigin>("ORIGIN").trigger().optional_port().describe("as roadwork_msgs/GeoOrigin");
     c.input<roadwork::Detections>("DETECTIONS").trigger().optional_port().describe("as roadwork_msgs/Detections");
+    c.input<roadwork::TrackedObjects>("TRACKED").trigger().optional_port().describe("as roadwork_msgs/TrackedObjects");
     c.input<roadwork::Roadworks>("ACTIVE").trigger().optional_port().describe("open sites, roadwork_msgs/Roadworks");
     c.input<roadwork::Roadworks>("FINISHED").trigger().optional_port().describe("finished sites, roadwork_msgs/Roadworks");
     c.option_string("bag", "bag").describe("bag folder, in the output folder; must not exist yet");
@@ -353,6 +356,7 @@ class Recorder : public roadwork::Node {
     if (port == "FIX") return std::make_unique<WireCodec<GnssWire>>(f);
     if (port == "ORIGIN") return std::make_unique<WireCodec<OriginWire>>();
     if (port == "DETECTIONS") return std::make_unique<WireCodec<DetectionsWire>>();
+    if (port == "TRACKED") return std::make_unique<WireCodec<TrackedWire>>();
     return std::make_unique<WireCodec<ActiveWire>>();  // ACTIVE, FINISHED
   }
   // rosbag2's offered_qos_profiles: reliable, keep last 10, volatile (latched: transient local).

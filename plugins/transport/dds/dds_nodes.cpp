@@ -2,8 +2,8 @@
 // (the table at the end): dds.<type>_in subscribes and emits, dds.<type>_out publishes its input.
 // Topic names are ROS 2 names ("/odom"), sent as the DDS topic "rt/odom" with the ROS 2 type
 // name, so a ROS 2 node on the same domain talks to these without ROS installed here.
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -251,6 +251,48 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
   std::string first_rejection_;
 };
 
+// A publishing node's writer: made at open, waiting for its readers if asked, and at the end
+// waiting (up to 2 s) for them to acknowledge what it sent, so that the last messages of a run
+// do not go down with it.
+void writer_options(Contract& c) {
+  c.option_int("wait_for_readers", 0).range(0, 1000).describe(
+      "before the first message, wait until this many readers have matched: what is written before a "
+      "reader matches is lost to it unless both ends are transient_local");
+  c.option_double("wait_for_readers_s", 10.0).at_least(0).describe(
+      "... for at most this long (s), then publish anyway with a warning");
+}
+
+struct Writer {
+  Entities e;
+  fdds::Publisher* publisher = nullptr;
+  fdds::DataWriter* writer = nullptr;
+
+  Status open(OpenContext& ctx) {
+    publisher = e.participant->get()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    if (!publisher) return Status::internal("cannot create a DDS publisher");
+    writer = publisher->create_datawriter(e.topic, roadwork::dds::writer_qos(e.qos));
+    if (!writer) return Status::internal("cannot create a DDS writer on " + e.topic_name);
+    const auto want = ctx.options().get_int("wait_for_readers");
+    const double limit = ctx.options().get_double("wait_for_readers_s");
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<std::int64_t>(limit * 1000));
+    fdds::PublicationMatchedStatus st;
+    while (want > 0 && std::chrono::steady_clock::now() < end) {
+      if (writer->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count >= want) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (want > 0 && st.current_count < want)
+      ctx.log(roadwork::LogLevel::kWarning, e.topic_name + ": " + std::to_string(st.current_count) + " of " +
+                                                std::to_string(want) + " readers matched in time; publishing anyway");
+    return Status::ok();
+  }
+
+  void close() {
+    if (writer && e.qos.reliable) writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    if (writer) publisher->delete_datawriter(writer);
+    writer = nullptr;
+  }
+};
+
 // Publisher: every packet of the input port as one message.
 template <class Wire>
 class TopicOut : public roadwork::Node {
@@ -259,56 +301,71 @@ class TopicOut : public roadwork::Node {
     c.input<typename Wire::Sdk>(Wire::kPort).describe("each packet is published, header.stamp its timestamp");
     common_options(c, Wire::kTopic, Wire::kLatched);
     Wire::Config::out_options(c);
-    c.option_int("wait_for_readers", 0).range(0, 1000).describe(
-        "before the first message, wait until this many readers have matched: what is written before a "
-        "reader matches is lost to it unless both ends are transient_local");
-    c.option_double("wait_for_readers_s", 10.0).at_least(0).describe(
-        "... for at most this long (s), then publish anyway with a warning");
+    writer_options(c);
   }
 
   Status open(OpenContext& ctx) override {
-    if (Status s = make_entities<Wire>(ctx, &e_); !s.is_ok()) return s;
+    if (Status s = make_entities<Wire>(ctx, &w_.e); !s.is_ok()) return s;
     config_.load(ctx.options());
-    publisher_ = e_.participant->get()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    if (!publisher_) return Status::internal("cannot create a DDS publisher");
-    writer_ = publisher_->create_datawriter(e_.topic, roadwork::dds::writer_qos(e_.qos));
-    if (!writer_) return Status::internal("cannot create a DDS writer on " + e_.topic_name);
-    const auto want = ctx.options().get_int("wait_for_readers");
-    const double limit = ctx.options().get_double("wait_for_readers_s");
-    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<std::int64_t>(limit * 1000));
-    fdds::PublicationMatchedStatus st;
-    while (want > 0 && std::chrono::steady_clock::now() < end) {
-      if (writer_->get_publication_matched_status(st) == ReturnCode_t::RETCODE_OK && st.current_count >= want) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    if (want > 0 && st.current_count < want)
-      ctx.log(roadwork::LogLevel::kWarning, e_.topic_name + ": " + std::to_string(st.current_count) + " of " +
-                                                std::to_string(want) + " readers matched in time; publishing anyway");
-    return Status::ok();
+    return w_.open(ctx);
   }
 
   Status process(Context& ctx) override {
     const auto* v = ctx.get<typename Wire::Sdk>(Wire::kPort);
     if (!v) return Status::ok();
     auto msg = Wire::to(*v, ctx.timestamp(), config_);
-    if (!writer_->write(&msg)) return Status::internal("DDS write failed on " + e_.topic_name, Wire::kPort);
+    if (!w_.writer->write(&msg)) return Status::internal("DDS write failed on " + w_.e.topic_name, Wire::kPort);
     return Status::ok();
   }
 
   Status close(Context&) override {
-    // A reliable writer waits (up to 2 s) for its readers to acknowledge what it sent: the last
-    // messages of a run must not go down with the writer.
-    if (writer_ && e_.qos.reliable) writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-    if (writer_) publisher_->delete_datawriter(writer_);
-    writer_ = nullptr;
+    w_.close();
     return Status::ok();
   }
 
  private:
-  Entities e_;
-  fdds::Publisher* publisher_ = nullptr;
-  fdds::DataWriter* writer_ = nullptr;
+  Writer w_;
   typename Wire::Config config_;
+};
+
+// The hull of every finished site as its own geometry_msgs/PolygonStamped, for RViz and other
+// ROS 2 viewers (the full site, with UTM, is dds.finished_roadworks_out's roadwork_msgs/Roadworks).
+struct HullWire {
+  using PubSub = geometry_msgs::msg::dds_::PolygonStamped_PubSubType;
+  static constexpr const char* kTopic = "/roadwork/hulls";
+  static constexpr bool kLatched = true;
+};
+
+class HullsOut : public roadwork::Node {
+ public:
+  static void contract(Contract& c) {
+    c.input<roadwork::Roadworks>("ROADWORKS").describe("sites; each one's hull is published");
+    common_options(c, HullWire::kTopic, HullWire::kLatched);
+    c.option_string("frame_id", "map").describe("header.frame_id: the local world frame's name");
+    writer_options(c);
+  }
+  Status open(OpenContext& ctx) override {
+    if (Status s = make_entities<HullWire>(ctx, &w_.e); !s.is_ok()) return s;
+    frame_ = ctx.options().get_string("frame_id");
+    return w_.open(ctx);
+  }
+  Status process(Context& ctx) override {
+    const auto* r = ctx.get<roadwork::Roadworks>("ROADWORKS");
+    if (!r) return Status::ok();
+    for (const roadwork::Roadwork& site : r->sites) {
+      auto m = roadwork::dds::hull_polygon(site, ctx.timestamp(), frame_);
+      if (!w_.writer->write(&m)) return Status::internal("DDS write failed on " + w_.e.topic_name, "ROADWORKS");
+    }
+    return Status::ok();
+  }
+  Status close(Context&) override {
+    w_.close();
+    return Status::ok();
+  }
+
+ private:
+  Writer w_;
+  std::string frame_;
 };
 
 }  // namespace
@@ -332,6 +389,8 @@ ROADWORK_PLUGIN("roadwork_transport_dds", "0.2.0",
                 RW_OUT(ObjectsWire, "dds.lidar_objects_out", "LIDAR_OBJECTS as roadwork_msgs/LidarObjects"),
                 RW_IN(DetectionsWire, "dds.detections_in", "roadwork_msgs/Detections from a DDS topic"),
                 RW_OUT(DetectionsWire, "dds.detections_out", "DETECTIONS as roadwork_msgs/Detections"),
+                RW_IN(TrackedWire, "dds.tracked_objects_in", "roadwork_msgs/TrackedObjects from a DDS topic"),
+                RW_OUT(TrackedWire, "dds.tracked_objects_out", "TRACKED_OBJECTS as roadwork_msgs/TrackedObjects"),
                 RW_IN(TruthWire, "dds.truth_in", "roadwork_msgs/TruthBoxes (simulator ground truth) from a DDS topic"),
                 RW_OUT(TruthWire, "dds.truth_out", "TRUTH_BOXES (simulator ground truth) as roadwork_msgs/TruthBoxes"),
                 RW_IN(ActiveWire, "dds.roadworks_in", "roadwork_msgs/Roadworks (open sites) from a DDS topic"),
@@ -339,4 +398,6 @@ ROADWORK_PLUGIN("roadwork_transport_dds", "0.2.0",
                 RW_IN(FinishedWire, "dds.finished_roadworks_in",
                       "roadwork_msgs/Roadworks (finished sites, latched) from a DDS topic"),
                 RW_OUT(FinishedWire, "dds.finished_roadworks_out",
-                       "ROADWORKS (finished sites, latched) as roadwork_msgs/Roadworks"))
+                       "ROADWORKS (finished sites, latched) as roadwork_msgs/Roadworks"),
+                roadwork::node_type<HullsOut>("dds.roadwork_hulls_out", roadwork::kind::kOutput,
+                                              "each site's hull as geometry_msgs/PolygonStamped (local frame)"))

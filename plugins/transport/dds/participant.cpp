@@ -34,6 +34,10 @@ std::shared_ptr<Participant> Participant::create(int domain, TransportKind trans
     // at once and every lost fragment waits for a repair. The kernel caps the request at
     // net.core.rmem_max / wmem_max.
     udp->sendBufferSize = udp->receiveBufferSize = 16u << 20;
+    // Discovery without multicast tries the well-known ports of the first N participant ids on
+    // 127.0.0.1; a process with many participants over its life (tests) gets ids beyond the
+    // default 4.
+    udp->maxInitialPeersRange = 64;
     qos.transport().use_builtin_transports = false;
     qos.transport().user_transports.push_back(udp);
     eprosima::fastrtps::rtps::Locator_t peer;

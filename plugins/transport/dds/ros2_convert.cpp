@@ -578,3 +578,76 @@ roadwork_msgs::msg::dds_::TruthBoxes_ to_ros(const TruthBoxes& t, Timestamp stam
 }
 
 }  // namespace roadwork::dds
+
+namespace roadwork::dds {
+
+bool from_ros(const roadwork_msgs::msg::dds_::TrackedObjects_& m, TrackedObjects* out, Timestamp* stamp,
+              std::string* why) {
+  if (!from_ros_time(m.header().stamp(), stamp, why)) return false;
+  out->threshold = m.threshold();
+  out->speed = m.speed();
+  out->vehicle_pose = Pose2{m.vehicle_x(), m.vehicle_y(), m.vehicle_yaw()};
+  out->objects.clear();
+  for (size_t i = 0; i < m.objects().size(); ++i) {
+    const auto& o = m.objects()[i];
+    if (!finite_points(o.contour_world()) || !std::isfinite(o.distance())) {
+      *why = "tracked object " + std::to_string(i) + " has a non-finite number";
+      return false;
+    }
+    TrackedObject t;
+    t.lidar_id = o.lidar_id();
+    t.class_id = o.class_id();
+    t.detections = o.detections();
+    t.detected_now = o.detected_now();
+    t.confirmed = o.confirmed();
+    t.contour_world = polyline(o.contour_world());
+    t.distance = o.distance();
+    if (!from_ros_time(o.first_seen(), &t.first_seen, why) || !from_ros_time(o.last_seen(), &t.last_seen, why)) {
+      *why = "tracked object " + std::to_string(i) + ": " + *why;
+      return false;
+    }
+    out->objects.push_back(std::move(t));
+  }
+  return true;
+}
+
+roadwork_msgs::msg::dds_::TrackedObjects_ to_ros(const TrackedObjects& t, Timestamp stamp) {
+  roadwork_msgs::msg::dds_::TrackedObjects_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id("map");
+  m.threshold(t.threshold);
+  m.speed(t.speed);
+  m.vehicle_x(t.vehicle_pose.x);
+  m.vehicle_y(t.vehicle_pose.y);
+  m.vehicle_yaw(t.vehicle_pose.yaw);
+  for (const TrackedObject& o : t.objects) {
+    roadwork_msgs::msg::dds_::TrackedObject_ r;
+    r.lidar_id(o.lidar_id);
+    r.class_id(o.class_id);
+    r.detections(o.detections);
+    r.detected_now(o.detected_now);
+    r.confirmed(o.confirmed);
+    r.contour_world(points(o.contour_world));
+    r.distance(o.distance);
+    r.first_seen(to_ros_time(o.first_seen));
+    r.last_seen(to_ros_time(o.last_seen));
+    m.objects().push_back(std::move(r));
+  }
+  return m;
+}
+
+geometry_msgs::msg::dds_::PolygonStamped_ hull_polygon(const Roadwork& site, Timestamp stamp, const std::string& frame_id) {
+  geometry_msgs::msg::dds_::PolygonStamped_ m;
+  m.header().stamp(to_ros_time(stamp));
+  m.header().frame_id(frame_id);
+  for (const Vec2& v : site.hull_world) {
+    geometry_msgs::msg::dds_::Point32_ p;
+    p.x(static_cast<float>(v.x()));
+    p.y(static_cast<float>(v.y()));
+    p.z(0.0f);
+    m.polygon().points().push_back(p);
+  }
+  return m;
+}
+
+}  // namespace roadwork::dds

@@ -14,7 +14,9 @@
 #include "roadwork_msgs/msg/GeoOrigin.h"
 #include "roadwork_msgs/msg/LidarObjects.h"
 #include "roadwork_msgs/msg/Roadworks.h"
+#include "roadwork_msgs/msg/TrackedObjects.h"
 #include "roadwork_msgs/msg/TruthBoxes.h"
+#include "geometry_msgs/msg/PolygonStamped.h"
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/CompressedImage.h"
 #include "sensor_msgs/msg/Image.h"
@@ -66,6 +68,12 @@ roadwork_msgs::msg::dds_::Detections_ to_ros(const Detections& d, Timestamp stam
 bool from_ros(const roadwork_msgs::msg::dds_::Roadworks_& m, Roadworks* out, Timestamp* stamp, std::string* why);
 bool from_ros(const roadwork_msgs::msg::dds_::TruthBoxes_& m, TruthBoxes* out, Timestamp* stamp, std::string* why);
 roadwork_msgs::msg::dds_::TruthBoxes_ to_ros(const TruthBoxes& t, Timestamp stamp);
+bool from_ros(const roadwork_msgs::msg::dds_::TrackedObjects_& m, TrackedObjects* out, Timestamp* stamp,
+              std::string* why);
+roadwork_msgs::msg::dds_::TrackedObjects_ to_ros(const TrackedObjects& t, Timestamp stamp);
+// A site's hull as geometry_msgs/PolygonStamped in the local world frame (float32 is enough for
+// local metres; UTM needs double and is in roadwork_msgs/Roadwork), for RViz and the like.
+geometry_msgs::msg::dds_::PolygonStamped_ hull_polygon(const Roadwork& site, Timestamp stamp, const std::string& frame_id);
 // With a site's origin known, its hull also in UTM (zone of the origin).
 roadwork_msgs::msg::dds_::Roadworks_ to_ros(const Roadworks& r, Timestamp stamp);
 

@@ -8,11 +8,13 @@
 #include <roadwork/contract.h>
 #include <roadwork/options.h>
 
+#include "geometry_msgs/msg/PolygonStampedPubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "roadwork_msgs/msg/DetectionsPubSubTypes.h"
 #include "roadwork_msgs/msg/GeoOriginPubSubTypes.h"
 #include "roadwork_msgs/msg/LidarObjectsPubSubTypes.h"
 #include "roadwork_msgs/msg/RoadworksPubSubTypes.h"
+#include "roadwork_msgs/msg/TrackedObjectsPubSubTypes.h"
 #include "roadwork_msgs/msg/TruthBoxesPubSubTypes.h"
 #include "image_direct.h"
 #include "ros2_convert.h"
@@ -167,6 +169,8 @@ constexpr char kDetectionsPort[] = "DETECTIONS", kDetectionsTopic[] = "/roadwork
                kDetectionsType[] = "roadwork_msgs/msg/Detections";
 constexpr char kRoadworksPort[] = "ROADWORKS", kActiveTopic[] = "/roadwork/active",
                kFinishedTopic[] = "/roadwork/finished", kRoadworksType[] = "roadwork_msgs/msg/Roadworks";
+constexpr char kTrackedPort[] = "TRACKED", kTrackedTopic[] = "/roadwork/tracked",
+               kTrackedType[] = "roadwork_msgs/msg/TrackedObjects";
 constexpr char kTruthPort[] = "TRUTH", kTruthTopic[] = "/sim/camera/truth",
                kTruthType[] = "roadwork_msgs/msg/TruthBoxes";
 namespace rm = roadwork_msgs::msg::dds_;
@@ -183,6 +187,8 @@ using ActiveWire = ProjectWire<roadwork::Roadworks, rm::Roadworks_, rm::Roadwork
 using FinishedWire = ProjectWire<roadwork::Roadworks, rm::Roadworks_, rm::Roadworks_PubSubType, kRoadworksPort,
                                  kFinishedTopic, true, kRoadworksType>;
 
+using TrackedWire = ProjectWire<roadwork::TrackedObjects, rm::TrackedObjects_, rm::TrackedObjects_PubSubType,
+                                kTrackedPort, kTrackedTopic, false, kTrackedType>;
 using TruthWire = ProjectWire<roadwork::TruthBoxes, rm::TruthBoxes_, rm::TruthBoxes_PubSubType, kTruthPort,
                               kTruthTopic, false, kTruthType>;
 
