@@ -337,3 +337,42 @@ TEST(DdsHulls, EveryFinishedSiteArrivesAsAPolygonStamped) {
 }
 
 }  // namespace
+
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+
+namespace {
+
+// Partitions keep fleets apart on one domain: the graph's reader in partition car7 gets what a
+// writer in car7 sends, and one in another partition gets nothing.
+TEST(DdsOdometry, OnlyReadersOfTheWritersPartitionGetItsMessages) {
+  const int domain = 100 + static_cast<int>((getpid() + 71) % 100);
+  fdds::DomainParticipant* peer = loopback_participant(domain);
+  ASSERT_NE(peer, nullptr);
+  fdds::TypeSupport type(new nav_msgs::msg::dds_::Odometry_PubSubType());
+  type.register_type(peer);
+  fdds::Topic* topic = peer->create_topic("rt/vehicle/odom", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
+  pq.partition().push_back("car7");
+  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  wq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  fdds::DataWriter* writer = peer->create_publisher(pq)->create_datawriter(topic, wq);
+  ASSERT_NE(writer, nullptr);
+  for (int i = 0; i < 3; ++i) {
+    Odom m = message(i);
+    writer->write(&m);
+  }
+  for (const std::string partition : {"car7", "car8"}) {
+    roadwork::testing::GraphRunner g("tests/dds/graphs/odometry_relay.yaml");
+    g.set("domain", std::to_string(domain)).set("count", "3").set("transient_local", "true");
+    g.set("partition", partition).set("odom_in.idle_timeout_s", "2").set("odom_out.wait_for_readers", "0");
+    g.collect("odom").realtime();
+    ASSERT_TRUE(g.run().is_ok()) << g.errors();
+    EXPECT_EQ(g.packets("odom").size(), partition == "car7" ? 3u : 0u) << partition;
+  }
+  peer->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(peer);
+}
+
+}  // namespace

@@ -13,10 +13,12 @@
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
@@ -50,6 +52,8 @@ void common_options(Contract& c, const char* topic, bool latched) {
   c.option_bool("reliable", true).describe("reliable delivery; false: best effort (sensor QoS)");
   c.option_int("depth", 10).range(0, 100000).describe("keep-last history depth; 0: keep all (nothing lost)");
   c.option_bool("transient_local", latched).describe("late joiners get the last `depth` samples");
+  c.option_string("partition", "").describe(
+      "DDS partition: only readers and writers of the same partition meet (\"\" = the default one)");
 }
 
 struct Entities {
@@ -57,6 +61,7 @@ struct Entities {
   fdds::Topic* topic = nullptr;
   std::string topic_name;
   roadwork::dds::QosChoice qos;
+  std::string partition;
 };
 
 template <class Wire>
@@ -86,6 +91,7 @@ Status make_entities(OpenContext& ctx, Entities* e) {
   e->qos.reliable = o.get_bool("reliable");
   e->qos.depth = static_cast<int>(o.get_int("depth"));
   e->qos.transient_local = o.get_bool("transient_local");
+  e->partition = o.get_string("partition");
   return Status::ok();
 }
 
@@ -124,7 +130,9 @@ class TopicIn : public roadwork::Node, private fdds::DataReaderListener {
     queue_limit_ = static_cast<size_t>(o.get_int("queue"));
     config_.load(o);
     opened_ = last_arrival_ = std::chrono::steady_clock::now();
-    subscriber_ = e_.participant->get()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    fdds::SubscriberQos sq = fdds::SUBSCRIBER_QOS_DEFAULT;
+    if (!e_.partition.empty()) sq.partition().push_back(e_.partition.c_str());
+    subscriber_ = e_.participant->get()->create_subscriber(sq);
     if (!subscriber_) return Status::internal("cannot create a DDS subscriber");
     reader_ = subscriber_->create_datareader(e_.topic, roadwork::dds::reader_qos(e_.qos), this);
     if (!reader_) return Status::internal("cannot create a DDS reader on " + e_.topic_name);
@@ -268,7 +276,9 @@ struct Writer {
   fdds::DataWriter* writer = nullptr;
 
   Status open(OpenContext& ctx) {
-    publisher = e.participant->get()->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
+    if (!e.partition.empty()) pq.partition().push_back(e.partition.c_str());
+    publisher = e.participant->get()->create_publisher(pq);
     if (!publisher) return Status::internal("cannot create a DDS publisher");
     writer = publisher->create_datawriter(e.topic, roadwork::dds::writer_qos(e.qos));
     if (!writer) return Status::internal("cannot create a DDS writer on " + e.topic_name);

@@ -4,11 +4,13 @@ parameters:
   transport: loopback
   count: 10
   transient_local: false  # true: messages sent before this graph's reader matched still arrive
+  partition: ""
 nodes:
   - name: odom_in
     type: dds.odometry_in
     options: {domain: $(domain), transport: $(transport), topic: /vehicle/odom, max_messages: $(count),
-              idle_timeout_s: 5, transient_local: $(transient_local)}
+              idle_timeout_s: 5, transient_local: $(transient_local),
+              partition: $(partition)}
     outputs: {ODOM: odom}
   - name: odom_out
     type: dds.odometry_out
