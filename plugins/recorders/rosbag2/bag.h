@@ -4,6 +4,7 @@
 // message types or of nodes, so tools, fuzz targets and benchmarks link it alone.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,6 +43,14 @@ struct BagSummary {
   std::uint64_t message_count = 0;
   std::int64_t start_ns = 0, end_ns = 0;  // first and last message times (0, 0 when empty)
   std::uint64_t bytes = 0;                // size of the storage file(s)
+
+  // One more message on topic index `topic` at `time_ns`: counts and time range.
+  void count(int topic, std::int64_t time_ns) {
+    start_ns = message_count == 0 ? time_ns : std::min(start_ns, time_ns);
+    end_ns = message_count == 0 ? time_ns : std::max(end_ns, time_ns);
+    ++message_count;
+    ++topics[static_cast<size_t>(topic)].message_count;
+  }
 };
 
 // Sequential reading in the storage's order (sqlite3: by time; MCAP: file order, which the

@@ -127,11 +127,7 @@ class McapWriter : public Writer {
     chunk_start_ = chunk_messages_ == 0 ? t : std::min(chunk_start_, t);
     chunk_end_ = chunk_messages_ == 0 ? t : std::max(chunk_end_, t);
     ++chunk_messages_;
-    auto& s = summary_;
-    s.start_ns = s.message_count == 0 ? time_ns : std::min(s.start_ns, time_ns);
-    s.end_ns = s.message_count == 0 ? time_ns : std::max(s.end_ns, time_ns);
-    ++s.message_count;
-    ++s.topics[topic].message_count;
+    summary_.count(topic, time_ns);
     if (chunk_.b.size() >= (1u << 20)) return flush_chunk();
     return true;
   }
@@ -193,12 +189,7 @@ class McapWriter : public Writer {
     ok = std::fclose(f_) == 0 && ok;
     f_ = nullptr;
     if (!ok && error_.empty()) error_ = path_ + ": write failed";
-    std::string error;
-    if (ok && !write_metadata(folder_, summary_, file_name_, &error)) {
-      error_ = error;
-      ok = false;
-    }
-    return ok;
+    return ok && write_metadata(folder_, summary_, file_name_, &error_);
   }
 
   const std::string& error() const override { return error_; }
@@ -351,12 +342,7 @@ class McapReader : public Reader {
       top_ = View{base_ + 8, size_ - 8};
       skip_data_ = true;
       Message m;
-      while (next(&m)) {
-        ++summary_.message_count;
-        ++summary_.topics[m.topic].message_count;
-        summary_.start_ns = summary_.message_count == 1 ? m.time_ns : std::min(summary_.start_ns, m.time_ns);
-        summary_.end_ns = summary_.message_count == 1 ? m.time_ns : std::max(summary_.end_ns, m.time_ns);
-      }
+      while (next(&m)) summary_.count(m.topic, m.time_ns);
       if (!error_.empty()) return fail(error, error_.substr(file_.size() + 2));
       skip_data_ = false;
     }

@@ -203,11 +203,7 @@ class Sqlite3Writer : public Writer {
       if (!exec("COMMIT")) return false;
       in_tx_ = 0;
     }
-    auto& s = summary_;
-    s.start_ns = s.message_count == 0 ? time_ns : std::min(s.start_ns, time_ns);
-    s.end_ns = s.message_count == 0 ? time_ns : std::max(s.end_ns, time_ns);
-    ++s.message_count;
-    ++s.topics[topic].message_count;
+    summary_.count(topic, time_ns);
     return true;
   }
 
@@ -221,12 +217,7 @@ class Sqlite3Writer : public Writer {
     ok = exec("PRAGMA wal_checkpoint(TRUNCATE); PRAGMA journal_mode=DELETE;") && ok;
     sqlite3_close(db_);
     db_ = nullptr;
-    std::string error;
-    if (ok && !write_metadata(folder_, summary_, file_name_, &error)) {
-      error_ = error;
-      ok = false;
-    }
-    return ok;
+    return ok && write_metadata(folder_, summary_, file_name_, &error_);
   }
 
   const std::string& error() const override { return error_; }

@@ -10,7 +10,7 @@ namespace roadwork::bag {
 
 std::unique_ptr<Reader> open_sqlite3(const std::string& file, std::string* error);
 std::unique_ptr<Reader> open_mcap(const std::string& file, std::string* error);
-// `on_close` writes metadata.yaml from the finished file's summary.
+// A writer's close() writes metadata.yaml from the finished file's summary (write_metadata).
 std::unique_ptr<Writer> create_sqlite3(const std::string& folder, const std::string& file, std::string* error);
 std::unique_ptr<Writer> create_mcap(const std::string& folder, const std::string& file, Compression c,
                                     std::string* error);
