@@ -80,25 +80,28 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+namespace {
+
+// The choices readers and writers share, on either's QoS.
+template <class Qos>
+Qos with_choice(Qos qos, const QosChoice& q) {
+  qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.history().kind = q.depth > 0 ? fdds::KEEP_LAST_HISTORY_QOS : fdds::KEEP_ALL_HISTORY_QOS;
+  if (q.depth > 0) qos.history().depth = q.depth;
+  qos.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  return qos;
+}
+
+}  // namespace
+
 fdds::DataWriterQos writer_qos(const QosChoice& q) {
-  fdds::DataWriterQos w = fdds::DATAWRITER_QOS_DEFAULT;
-  w.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  w.history().kind = q.depth > 0 ? fdds::KEEP_LAST_HISTORY_QOS : fdds::KEEP_ALL_HISTORY_QOS;
-  if (q.depth > 0) w.history().depth = q.depth;
-  w.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  fdds::DataWriterQos w = with_choice(fdds::DATAWRITER_QOS_DEFAULT, q);
   // Repairs after 100 ms rather than Fast DDS's 3 s heartbeat: a lost fragment of a frame
   // otherwise stalls the stream for seconds.
   w.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
   return w;
 }
 
-fdds::DataReaderQos reader_qos(const QosChoice& q) {
-  fdds::DataReaderQos r = fdds::DATAREADER_QOS_DEFAULT;
-  r.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  r.history().kind = q.depth > 0 ? fdds::KEEP_LAST_HISTORY_QOS : fdds::KEEP_ALL_HISTORY_QOS;
-  if (q.depth > 0) r.history().depth = q.depth;
-  r.durability().kind = q.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-  return r;
-}
+fdds::DataReaderQos reader_qos(const QosChoice& q) { return with_choice(fdds::DATAREADER_QOS_DEFAULT, q); }
 
 }  // namespace roadwork::dds

@@ -267,6 +267,19 @@ bool finite_points(const std::vector<P2>& pts) {
   return true;
 }
 
+// A box as the x0 y0 x1 y1 fields of a roadwork_msgs Detection or TruthBox.
+template <class R>
+void put_box(R& r, const Box& b) {
+  r.x0(b.x0);
+  r.y0(b.y0);
+  r.x1(b.x1);
+  r.y1(b.y1);
+}
+template <class R>
+Box box_of(const R& r) {
+  return Box{r.x0(), r.y0(), r.x1(), r.y1()};
+}
+
 Polyline polyline(const std::vector<P2>& pts) {
   Polyline out;
   out.reserve(pts.size());
@@ -370,7 +383,7 @@ bool from_ros(const roadwork_msgs::msg::dds_::Detections_& m, Detections* out, T
     det.class_id = d.class_id();
     det.label = d.label();
     det.score = d.score();
-    det.box = Box{d.x0(), d.y0(), d.x1(), d.y1()};
+    det.box = box_of(d);
     out->items.push_back(std::move(det));
   }
   return true;
@@ -388,10 +401,7 @@ roadwork_msgs::msg::dds_::Detections_ to_ros(const Detections& d, Timestamp stam
     r.class_id(det.class_id);
     r.label(det.label);
     r.score(det.score);
-    r.x0(det.box.x0);
-    r.y0(det.box.y0);
-    r.x1(det.box.x1);
-    r.y1(det.box.y1);
+    put_box(r, det.box);
     m.items().push_back(std::move(r));
   }
   return m;
@@ -547,7 +557,7 @@ bool from_ros(const roadwork_msgs::msg::dds_::TruthBoxes_& m, TruthBoxes* out, T
     t.object_id = b.object_id();
     t.class_id = b.class_id();
     t.kind = b.kind();
-    t.box = Box{b.x0(), b.y0(), b.x1(), b.y1()};
+    t.box = box_of(b);
     t.distance = b.distance();
     t.visible_fraction = b.visible_fraction();
     out->items.push_back(std::move(t));
@@ -566,10 +576,7 @@ roadwork_msgs::msg::dds_::TruthBoxes_ to_ros(const TruthBoxes& t, Timestamp stam
     r.object_id(b.object_id);
     r.class_id(b.class_id);
     r.kind(b.kind);
-    r.x0(b.box.x0);
-    r.y0(b.box.y0);
-    r.x1(b.box.x1);
-    r.y1(b.box.y1);
+    put_box(r, b.box);
     r.distance(b.distance);
     r.visible_fraction(b.visible_fraction);
     m.items().push_back(std::move(r));
