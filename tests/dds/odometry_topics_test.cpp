@@ -51,6 +51,15 @@ fdds::DomainParticipant* loopback_participant(int domain) {
   return fdds::DomainParticipantFactory::get_instance()->create_participant(domain, qos);
 }
 
+// Reliable, transient local, keep all: nothing lost, late joiners included (plain DDS QoS).
+template <class Qos>
+Qos lossless(Qos q) {
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  return q;
+}
+
 Odom message(int i) {
   Odom m;
   m.header().stamp().sec(100 + i / 10);
@@ -88,16 +97,10 @@ TEST(DdsOdometry, ABareRos2PeerFeedsTheGraphAndReadsWhatItPublishes) {
   fdds::Topic* out_topic = peer->create_topic("rt/roadwork/odom", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   fdds::Publisher* pub = peer->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   fdds::Subscriber* sub = peer->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
-  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   // Matching is seen by each side on its own: the first messages may leave before the graph's
   // reader knows this writer. Transient-local durability on both ends delivers them anyway.
-  wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  wq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
-  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  rq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  const fdds::DataWriterQos wq = lossless(fdds::DATAWRITER_QOS_DEFAULT);
+  const fdds::DataReaderQos rq = lossless(fdds::DATAREADER_QOS_DEFAULT);
   fdds::DataWriter* writer = pub->create_datawriter(in_topic, wq);
   fdds::DataReader* reader = sub->create_datareader(out_topic, rq);
   ASSERT_TRUE(writer && reader);
@@ -174,10 +177,7 @@ TEST(DdsOdometry, APublisherThatLeavesAndComesBackIsTakenUpAgain) {
   type.register_type(peer);
   fdds::Topic* topic = peer->create_topic("rt/vehicle/odom", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   fdds::Publisher* pub = peer->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
-  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  wq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  const fdds::DataWriterQos wq = lossless(fdds::DATAWRITER_QOS_DEFAULT);
 
   std::thread publisher([&] {
     int next = 0;
@@ -225,14 +225,8 @@ TEST(DdsImage, FramesFromABarePeerComeBackThroughTheGraphUnchanged) {
   type.register_type(peer);
   fdds::Topic* in = peer->create_topic("rt/vehicle/image", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   fdds::Topic* out = peer->create_topic("rt/roadwork/image", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
-  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  wq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
-  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  rq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  const fdds::DataWriterQos wq = lossless(fdds::DATAWRITER_QOS_DEFAULT);
+  const fdds::DataReaderQos rq = lossless(fdds::DATAREADER_QOS_DEFAULT);
   fdds::DataWriter* writer = peer->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(in, wq);
   fdds::DataReader* reader = peer->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(out, rq);
   ASSERT_TRUE(writer && reader);
@@ -300,10 +294,7 @@ TEST(DdsHulls, EveryFinishedSiteArrivesAsAPolygonStamped) {
   ASSERT_EQ(type.get_type_name(), "geometry_msgs::msg::dds_::PolygonStamped_");
   type.register_type(peer);
   fdds::Topic* topic = peer->create_topic("rt/roadwork/hulls", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
-  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  rq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  const fdds::DataReaderQos rq = lossless(fdds::DATAREADER_QOS_DEFAULT);
   fdds::DataReader* reader = peer->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(topic, rq);
   ASSERT_NE(reader, nullptr);
 
@@ -353,10 +344,7 @@ TEST(DdsOdometry, OnlyReadersOfTheWritersPartitionGetItsMessages) {
   fdds::Topic* topic = peer->create_topic("rt/vehicle/odom", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   fdds::PublisherQos pq = fdds::PUBLISHER_QOS_DEFAULT;
   pq.partition().push_back("car7");
-  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
-  wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  wq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+  const fdds::DataWriterQos wq = lossless(fdds::DATAWRITER_QOS_DEFAULT);
   fdds::DataWriter* writer = peer->create_publisher(pq)->create_datawriter(topic, wq);
   ASSERT_NE(writer, nullptr);
   for (int i = 0; i < 3; ++i) {

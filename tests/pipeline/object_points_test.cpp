@@ -86,25 +86,33 @@ TEST(ObjectPoints, AStrayReturnNeverBecomesAPoint) {
   EXPECT_EQ(obj.points().size(), 2u);
 }
 
-TEST(ObjectPoints, ALongRowKeepsWhatTheSensorSawEarlier) {
-  // A barrier row seen in a stretch that slides along it as the car drives: every part seen in
-  // min_support (3) frames stays, from x = 2 (frames 0-2) to x = 67 (frames 57-59).
-  std::mt19937 rng(23);
-  ObjectPoints obj;
-  for (int i = 0; i < 60; ++i) {
-    Polyline seen;
-    for (double x = i; x <= i + 10.0; x += 0.5) seen.push_back(Vec2(x, -3.0));
-    obj.add(observe(seen, 0.05, rng));
-  }
-  const Polyline& pts = obj.points();
+// The 10 m of a barrier row at y = -3 that the sensor sees in frame i, as the car drives along
+// it at 1 m a frame (points every 0.5 m).
+Polyline row_stretch(int i) {
+  Polyline seen;
+  for (double x = i; x <= i + 10.0; x += 0.5) seen.push_back(Vec2(x, -3.0));
+  return seen;
+}
+
+// Every point on the row's line, the first before x `start_below`, the last beyond `end_above`.
+void expect_row(const Polyline& pts, double start_below, double end_above) {
   double x0 = 1e9, x1 = -1e9;
   for (const Vec2& p : pts) {
     x0 = std::min(x0, p.x());
     x1 = std::max(x1, p.x());
     EXPECT_NEAR(p.y(), -3.0, 0.1);
   }
-  EXPECT_LT(x0, 2.3);
-  EXPECT_GT(x1, 66.7);
+  EXPECT_LT(x0, start_below);
+  EXPECT_GT(x1, end_above);
+}
+
+TEST(ObjectPoints, ALongRowKeepsWhatTheSensorSawEarlier) {
+  // A barrier row seen in a stretch that slides along it as the car drives: every part seen in
+  // min_support (3) frames stays, from x = 2 (frames 0-2) to x = 67 (frames 57-59).
+  std::mt19937 rng(23);
+  ObjectPoints obj;
+  for (int i = 0; i < 60; ++i) obj.add(observe(row_stretch(i), 0.05, rng));
+  expect_row(obj.points(), 2.3, 66.7);
 }
 
 TEST(ObjectPoints, AOneKilometreRowSettlesWhatTheCarHasPassed) {
@@ -115,22 +123,13 @@ TEST(ObjectPoints, AOneKilometreRowSettlesWhatTheCarHasPassed) {
   ObjectPoints obj;
   size_t most_matched = 0;
   for (int i = 0; i < 1000; ++i) {
-    Polyline seen;
-    for (double x = i; x <= i + 10.0; x += 0.5) seen.push_back(Vec2(x, -3.0));
-    obj.add(observe(seen, 0.05, rng));
+    obj.add(observe(row_stretch(i), 0.05, rng));
     most_matched = std::max(most_matched, obj.size());
   }
   EXPECT_LT(most_matched, 150u);  // 32 frames of 1 m and the 10 m in view, at 0.5 m spacing
   EXPECT_GT(obj.settled_size(), 1500u);
   const Polyline pts = obj.points();
-  double x0 = 1e9, x1 = -1e9;
-  for (const Vec2& p : pts) {
-    x0 = std::min(x0, p.x());
-    x1 = std::max(x1, p.x());
-    EXPECT_NEAR(p.y(), -3.0, 0.1);
-  }
-  EXPECT_LT(x0, 2.3);
-  EXPECT_GT(x1, 1006.7);
+  expect_row(pts, 2.3, 1006.7);
   const Polyline settled(pts.begin(), pts.begin() + static_cast<long>(obj.settled_size()));
   const Polyline hull = roadwork::geometry::convex_hull(settled), kept = obj.settled_hull();
   ASSERT_EQ(kept.size(), hull.size());

@@ -450,12 +450,12 @@ void RoadworkAggregator::rebuild(Site& site) {
     }
     if (!old) {
       // A long live member: the hull of its settled part stands for that part's points.
-      const size_t anchored = full ? st.points.settled_size() : 0;
-      if (anchored > 0) {
+      const size_t n_settled = full ? st.points.settled_size() : 0;
+      if (n_settled > 0) {
         const Polyline& pts = st.points.points();
         const Polyline& sh = st.points.settled_hull();
         live_points_.insert(live_points_.end(), sh.begin(), sh.end());
-        live_points_.insert(live_points_.end(), pts.begin() + static_cast<long>(anchored), pts.end());
+        live_points_.insert(live_points_.end(), pts.begin() + static_cast<long>(n_settled), pts.end());
       } else {
         live_points_.insert(live_points_.end(), ro.points_world.begin(), ro.points_world.end());
       }
