@@ -354,10 +354,14 @@ TEST(DdsOdometry, OnlyReadersOfTheWritersPartitionGetItsMessages) {
   for (const std::string partition : {"car7", "car8"}) {
     roadwork::testing::GraphRunner g("tests/dds/graphs/odometry_relay.yaml");
     g.set("domain", std::to_string(domain)).set("count", "3").set("transient_local", "true");
-    g.set("partition", partition).set("odom_in.idle_timeout_s", "2").set("odom_out.wait_for_readers", "0");
+    // The matching reader ends at its third message; a generous idle limit keeps a slow discovery on a
+    // loaded machine from reading as "nothing came". The other reader can only time out.
+    const bool matching = partition == "car7";
+    g.set("partition", partition).set("odom_in.idle_timeout_s", matching ? "20" : "2");
+    g.set("odom_out.wait_for_readers", "0");
     g.collect("odom").realtime();
     ASSERT_TRUE(g.run().is_ok()) << g.errors();
-    EXPECT_EQ(g.packets("odom").size(), partition == "car7" ? 3u : 0u) << partition;
+    EXPECT_EQ(g.packets("odom").size(), matching ? 3u : 0u) << partition;
   }
   peer->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(peer);

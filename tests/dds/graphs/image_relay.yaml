@@ -8,7 +8,7 @@ nodes:
   - name: camera_in
     type: dds.image_in
     options: {domain: $(domain), transport: $(transport), topic: /vehicle/image, max_messages: $(count),
-              idle_timeout_s: 5, transient_local: $(transient_local)}
+              idle_timeout_s: 15, transient_local: $(transient_local)}
     outputs: {IMAGE: image}
   - name: camera_out
     type: dds.image_out

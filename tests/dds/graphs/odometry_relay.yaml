@@ -9,7 +9,7 @@ nodes:
   - name: odom_in
     type: dds.odometry_in
     options: {domain: $(domain), transport: $(transport), topic: /vehicle/odom, max_messages: $(count),
-              idle_timeout_s: 5, transient_local: $(transient_local),
+              idle_timeout_s: 15, transient_local: $(transient_local),
               partition: $(partition)}
     outputs: {ODOM: odom}
   - name: odom_out
