@@ -158,6 +158,47 @@ inline Polyline convex_hull(Polyline pts) {
   return hull;
 }
 
+// Smallest-area rectangle around a point set (rotating the hull's edges): centre, size (length
+// >= width) and the orientation of its long side in (-pi/2, pi/2]. One point: zero size; two:
+// zero width along their segment.
+inline void min_area_box(const Polyline& pts, Vec2* center, Vec2* size, double* yaw) {
+  auto fold = [](double a) {
+    while (a > M_PI / 2) a -= M_PI;
+    while (a <= -M_PI / 2) a += M_PI;
+    return a;
+  };
+  const Polyline hull = convex_hull(pts);
+  *center = hull.empty() ? Vec2(0, 0) : hull[0];
+  *size = Vec2(0, 0);
+  *yaw = 0.0;
+  if (hull.size() < 2) return;
+  if (hull.size() == 2) {
+    const Vec2 d = hull[1] - hull[0];
+    *center = 0.5 * (hull[0] + hull[1]);
+    *size = Vec2(d.norm(), 0.0);
+    *yaw = fold(std::atan2(d.y(), d.x()));
+    return;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < hull.size(); ++i) {
+    const Vec2 u = (hull[(i + 1) % hull.size()] - hull[i]).normalized();
+    const Vec2 v(-u.y(), u.x());
+    double a0 = 1e18, a1 = -1e18, b0 = 1e18, b1 = -1e18;
+    for (const auto& p : hull) {
+      a0 = std::min(a0, p.dot(u)); a1 = std::max(a1, p.dot(u));
+      b0 = std::min(b0, p.dot(v)); b1 = std::max(b1, p.dot(v));
+    }
+    const double area = (a1 - a0) * (b1 - b0);
+    if (area < best - 1e-12) {
+      best = area;
+      *center = u * (0.5 * (a0 + a1)) + v * (0.5 * (b0 + b1));
+      if (a1 - a0 >= b1 - b0) { *size = Vec2(a1 - a0, b1 - b0); *yaw = std::atan2(u.y(), u.x()); }
+      else { *size = Vec2(b1 - b0, a1 - a0); *yaw = std::atan2(v.y(), v.x()); }
+    }
+  }
+  *yaw = fold(*yaw);
+}
+
 // Point in polygon (even-odd rule); points on the boundary count as inside.
 inline bool point_in_polygon(const Vec2& p, const Polyline& poly) {
   const size_t n = poly.size();

@@ -149,6 +149,28 @@ struct LidarObjects {
 };
 
 // ---------------------------------------------------------------------------------------------
+// One return of a spinning (or any point-cloud) LiDAR. The layout is the one most ROS 2 LiDAR
+// drivers publish as sensor_msgs/PointCloud2 fields, so a cloud crosses DDS and bags as one copy:
+//   x @0, y @4, z @8, intensity @12 (FLOAT32), ring @16 (UINT16), time @20 (FLOAT32); point_step 24.
+struct CloudPoint {
+  float x = 0, y = 0, z = 0;  // vehicle frame (m): z above the ground under the car
+  float intensity = 0;        // 0..1 reflectivity, sensor-specific scale
+  std::uint16_t ring = 0;     // beam index, 0 = lowest
+  std::uint16_t reserved = 0; // keeps `time` 4-byte aligned; always 0
+  float time = 0;             // s after the scan's start (the packet's timestamp)
+};
+static_assert(sizeof(CloudPoint) == 24, "CloudPoint must keep its PointCloud2 layout");
+
+// One full revolution (or frame) of a point-cloud LiDAR, stamped with the scan's start.
+struct PointCloud {
+  static constexpr const char* kType = "POINT_CLOUD";
+  std::string frame_id = "vehicle";
+  std::uint32_t scan_number = 0;
+  std::uint16_t rings = 0;  // beams of the sensor (0: unknown)
+  std::vector<CloudPoint> points;
+};
+
+// ---------------------------------------------------------------------------------------------
 struct Odometry {
   static constexpr const char* kType = "ODOMETRY";
   Pose2 pose;             // vehicle pose in the local world frame

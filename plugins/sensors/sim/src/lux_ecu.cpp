@@ -9,35 +9,11 @@
 #include <unordered_map>
 
 #include "roadwork_sim/random.h"
+#include "roadwork_sim/raycast.h"
 
 namespace roadwork::sim {
 
 namespace {
-
-// Entry and exit distances of the ray o + t*d (|d| = 1) through a convex counter-clockwise
-// polygon; false when it misses.
-bool ray_polygon(const Vec2& o, const Vec2& d, const Polyline& poly, double* t_in, double* t_out) {
-  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-  const size_t n = poly.size();
-  for (size_t i = 0; i < n; ++i) {
-    const Vec2 e0 = poly[i], e1 = poly[(i + 1) % n];
-    const Vec2 edge = e1 - e0;
-    const double num = geometry::cross(edge, o - e0);
-    const double den = geometry::cross(edge, d);
-    if (std::abs(den) < 1e-15) {
-      if (num < 0) return false;
-      continue;
-    }
-    const double t = -num / den;
-    if (den > 0) t0 = std::max(t0, t);
-    else t1 = std::min(t1, t);
-    if (t1 < t0) return false;
-  }
-  if (t1 - t0 < 1e-9) return false;
-  *t_in = t0;
-  *t_out = t1;
-  return true;
-}
 
 void douglas_peucker(const Polyline& pts, size_t a, size_t b, double tol, std::vector<bool>* keep) {
   if (b <= a + 1) return;
@@ -67,46 +43,6 @@ struct UnionFind {
     if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
   }
 };
-
-// Smallest-area enclosing rectangle of a point set (rotating the hull's edges).
-void min_area_box(const std::vector<Vec2>& pts, Vec2* center, Vec2* size, double* yaw) {
-  Polyline hull = geometry::convex_hull(Polyline(pts.begin(), pts.end()));
-  if (hull.size() == 1) {
-    *center = hull[0];
-    *size = Vec2(0.0, 0.0);
-    *yaw = 0.0;
-    return;
-  }
-  if (hull.size() == 2) {
-    const Vec2 d = hull[1] - hull[0];
-    *center = 0.5 * (hull[0] + hull[1]);
-    *size = Vec2(d.norm(), 0.0);
-    *yaw = std::atan2(d.y(), d.x());
-    while (*yaw > M_PI / 2) *yaw -= M_PI;
-    while (*yaw <= -M_PI / 2) *yaw += M_PI;
-    return;
-  }
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < hull.size(); ++i) {
-    const Vec2 u = (hull[(i + 1) % hull.size()] - hull[i]).normalized();
-    const Vec2 v(-u.y(), u.x());
-    double a0 = 1e18, a1 = -1e18, b0 = 1e18, b1 = -1e18;
-    for (const auto& p : hull) {
-      a0 = std::min(a0, p.dot(u)); a1 = std::max(a1, p.dot(u));
-      b0 = std::min(b0, p.dot(v)); b1 = std::max(b1, p.dot(v));
-    }
-    const double area = (a1 - a0) * (b1 - b0);
-    if (area < best - 1e-12) {
-      best = area;
-      *center = u * (0.5 * (a0 + a1)) + v * (0.5 * (b0 + b1));
-      if (a1 - a0 >= b1 - b0) { *size = Vec2(a1 - a0, b1 - b0); *yaw = std::atan2(u.y(), u.x()); }
-      else { *size = Vec2(b1 - b0, a1 - a0); *yaw = std::atan2(v.y(), v.x()); }
-    }
-  }
-  // Box orientation in (-pi/2, pi/2].
-  while (*yaw > M_PI / 2) *yaw -= M_PI;
-  while (*yaw <= -M_PI / 2) *yaw += M_PI;
-}
 
 double min_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   double best = std::numeric_limits<double>::infinity();
@@ -189,15 +125,8 @@ void LuxEcu::cast(const Pose2& pose) {
         if (solid.z1 < p_.ground_filter_m) continue;  // echoes there are dropped anyway
         if (geometry::point_in_polygon(o, solid.footprint)) continue;
         // Bearing span of the solid relative to the first column, unwrapped.
-        double lo = 1e9, hi = -1e9, prev = 0.0;
-        for (size_t k = 0; k < solid.footprint.size(); ++k) {
-          const Vec2 d = solid.footprint[k] - o;
-          double a = wrap_angle(std::atan2(d.y(), d.x()) - axis);
-          if (k > 0) a = prev + wrap_angle(a - prev);
-          prev = a;
-          lo = std::min(lo, a);
-          hi = std::max(hi, a);
-        }
+        double lo, hi;
+        bearing_span(o, axis, solid.footprint, &lo, &hi);
         for (double shift : {0.0, -2 * M_PI, 2 * M_PI}) {
           const double a0 = lo + shift + fov / 2, a1 = hi + shift + fov / 2;
           const int j0 = std::max(0, static_cast<int>(std::ceil(a0 / step - 1e-9)));
@@ -437,7 +366,7 @@ LidarObjects LuxEcu::scan(std::uint32_t n, const Pose2& pose) {
     if (c.echoes < p_.min_points) continue;
     Vec2 center, size;
     double yaw;
-    min_area_box(c.points, &center, &size, &yaw);
+    geometry::min_area_box(c.points, &center, &size, &yaw);
     double nearest = std::numeric_limits<double>::infinity();
     for (const auto& p : c.points) nearest = std::min(nearest, p.norm());
     const bool small = size.x() < p_.small_object_size_m && c.z_max < p_.small_object_height_m;
@@ -464,7 +393,7 @@ LidarObjects LuxEcu::scan(std::uint32_t n, const Pose2& pose) {
     obj.contour = noisy;
     Vec2 center, size;
     double yaw;
-    min_area_box(std::vector<Vec2>(noisy.begin(), noisy.end()), &center, &size, &yaw);
+    geometry::min_area_box(noisy, &center, &size, &yaw);
     obj.reference = center;
     obj.size = size;
     obj.yaw = yaw;
@@ -474,7 +403,7 @@ LidarObjects LuxEcu::scan(std::uint32_t n, const Pose2& pose) {
     obj.age = tr.age;
     Vec2 ccenter, csize;
     double cyaw;
-    min_area_box(cl.points, &ccenter, &csize, &cyaw);
+    geometry::min_area_box(cl.points, &ccenter, &csize, &cyaw);
     if (csize.x() < 0.6) obj.classification = 1;  // unknown small
     else if (csize.x() >= 3.0 && csize.x() <= 6.0 && csize.y() >= 1.4 && csize.y() <= 2.3) obj.classification = 5;  // car
     else obj.classification = 2;  // unknown big
