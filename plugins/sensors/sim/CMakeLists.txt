@@ -12,6 +12,7 @@ add_library(roadwork_simcore STATIC
   src/topdown.cpp
   src/dataset.cpp
   src/lux_ecu.cpp
+  src/spinning_lidar.cpp
   src/nodes.cpp)
 target_include_directories(roadwork_simcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(roadwork_simcore PUBLIC

@@ -120,6 +120,53 @@ Status LuxEcuNode::process(Context& ctx) {
   return Status::ok();
 }
 
+// ---------------------------------------------------------------- spinning LiDAR
+void SpinningLidarNode::contract(Contract& c) {
+  common_contract(c);
+  c.output<PointCloud>("CLOUD").describe("one 360-degree revolution per packet, vehicle frame, stamped at its start");
+  c.option_string("preset", "128").one_of({"64", "128"}).describe(
+      "beam layout: 64 beams -24.8..+2 deg, or 128 beams -25..+15 deg with 0.1 deg around the horizon");
+  c.option_double("azimuth_step_deg", 0.0).range(0.0, 10.0).describe("horizontal step; 0 = the preset's (0.2)");
+  c.option_double("range_m", 0.0).range(0.0, 1000.0).describe("slant range limit; 0 = the preset's (120 / 245 m)");
+  c.option_double("range_noise_m", 0.03).range(0.0, 2.0).describe("range noise SD along the beam (m)");
+  c.option_double("rate_hz", 10.0).range(0.1, 100.0).describe("revolutions per second");
+  c.option_doubles("mount_position", {1.2, 0.0, 1.9}).describe("sensor position in the vehicle frame: x, y, z (m)");
+  c.option_double("mount_yaw_deg", 0.0).range(-180.0, 180.0).describe("azimuth 0 relative to vehicle forward");
+  c.queue(4, DropPolicy::kDropOldest);
+}
+
+Status SpinningLidarNode::open(OpenContext& ctx) {
+  ROADWORK_RETURN_IF_ERROR(load(ctx));
+  const Options& o = ctx.options();
+  SpinningLidarParams p;
+  if (!SpinningLidarParams::preset(o.get_string("preset"), &p))
+    return Status::invalid("preset must be 64 or 128, not '" + o.get_string("preset") + "'");
+  if (o.get_double("azimuth_step_deg") > 0) p.azimuth_step_deg = o.get_double("azimuth_step_deg");
+  if (o.get_double("range_m") > 0) p.range_m = o.get_double("range_m");
+  p.range_noise_m = o.get_double("range_noise_m");
+  p.rate_hz = o.get_double("rate_hz");
+  const auto mount = o.get_doubles("mount_position");
+  if (mount.size() != 3)
+    return Status::invalid("mount_position needs x, y, z (3 numbers), got " + std::to_string(mount.size()));
+  if (mount[2] <= 0.0) return Status::invalid("mount_position z must be above the ground (> 0 m)");
+  p.position = Vec3(mount[0], mount[1], mount[2]);
+  p.yaw_deg = o.get_double("mount_yaw_deg");
+  rate_ = p.rate_hz;
+  lidar_ = std::make_unique<SpinningLidar>(*world_, p, world_->seed);
+  return Status::ok();
+}
+
+Status SpinningLidarNode::process(Context& ctx) {
+  const double t = scan_ / rate_;
+  if (t > trajectory_->duration() + 1e-9) {
+    ctx.finish();
+    return Status::ok();
+  }
+  ctx.emit("CLOUD", from_seconds(t), lidar_->scan(scan_, trajectory_->at(t).pose));
+  ++scan_;
+  return Status::ok();
+}
+
 // ---------------------------------------------------------------- odometry
 void OdometryNode::contract(Contract& c) {
   common_contract(c);

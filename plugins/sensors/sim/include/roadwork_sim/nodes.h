@@ -1,6 +1,7 @@
 // The simulator's node types (all sources, deterministic by seed):
 //   sim.camera        IMAGE, INFO, TRUTH at the rig's frame rate
 //   sim.lux_ecu       OBJECTS: LUX-ECU object lists at ~12.5 Hz
+//   sim.spinning_lidar CLOUD: 360-degree point clouds of a 64- or 128-beam LiDAR at 10 Hz
 //   sim.odometry      ODOM at 50 Hz, ORIGIN once at t = 0
 //   sim.gnss          FIX at 10 Hz with noise
 //   sim.ground_truth  writes truth.geojson (and optionally a top-down PNG) at open
@@ -14,6 +15,7 @@
 
 #include "roadwork_sim/lux_ecu.h"
 #include "roadwork_sim/renderer.h"
+#include "roadwork_sim/spinning_lidar.h"
 #include "roadwork_sim/trajectory.h"
 #include "roadwork_sim/world.h"
 
@@ -53,6 +55,18 @@ class LuxEcuNode : public SimSource {
  private:
   std::unique_ptr<LuxEcu> ecu_;
   double rate_ = 12.5;
+  std::uint32_t scan_ = 0;
+};
+
+class SpinningLidarNode : public SimSource {
+ public:
+  static void contract(Contract& c);
+  Status open(OpenContext& ctx) override;
+  Status process(Context& ctx) override;
+
+ private:
+  std::unique_ptr<SpinningLidar> lidar_;
+  double rate_ = 10.0;
   std::uint32_t scan_ = 0;
 };
 

@@ -25,6 +25,7 @@ enum class Stream : std::uint64_t {
   kGnss = 4,       // fix noise
   kDataset = 5,    // dataset variation and sampling
   kAppearance = 6, // per-object appearance (colour variation)
+  kPointCloud = 7, // spinning LiDAR range noise per scan
 };
 
 class Rng {
