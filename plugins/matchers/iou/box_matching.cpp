@@ -101,6 +101,10 @@ void group_barrier_boxes(const Detections& dets, const ContourBoxes& contours, c
       const double overlap = std::min(d.box.x1, c.box.x1) - std::max(d.box.x0, c.box.x0);
       if (overlap < p.group_overlap * d.box.width()) continue;
       const double gap = ground_line_gap(c, 0.5 * (d.box.x0 + d.box.x1), d.box.y1);
+      // As for single matches: a contour whose ground line is far from the box's bottom stands
+      // behind the barrier (a facade seen over it from a roof-mounted LiDAR), not under it.
+      if (p.iou_kind == IouKind::kWidth && p.bottom_tolerance > 0 && gap > p.bottom_tolerance * d.box.height())
+        continue;
       if (gap < best) { best = gap; home[di] = static_cast<int>(ci); }
     }
   }
@@ -115,7 +119,7 @@ void group_barrier_boxes(const Detections& dets, const ContourBoxes& contours, c
     }
     if (members < 2) continue;
     const double iou = box_iou(u, contours.boxes[ci].box, p.iou_kind);
-    if (!(iou > p.iou_threshold)) continue;
+    if (!(iou > p.group_iou)) continue;
     for (size_t di = 0; di < nd; ++di) {
       if (home[di] != static_cast<int>(ci)) continue;
       out->items.push_back(make_match(dets.items[di], contours.boxes[ci], static_cast<int>(di), static_cast<int>(ci), iou));

@@ -35,6 +35,9 @@ struct MatchParams {
   // compared with the contour box instead (see group_barrier_boxes below).
   bool group_barriers = true;
   double group_overlap = 0.5;  // share of a barrier box's width that must lie on the contour box
+  // IoU a group's union must reach against its contour: stricter than one box's gate, as a long
+  // contour behind a row (a wall seen over it) still overlaps half of it.
+  double group_iou = 0.7;
 };
 
 bool parse_iou_kind(const std::string& s, IouKind* out);
@@ -55,7 +58,9 @@ Matches match_paper(const Detections& dets, const ContourBoxes& contours, const 
 
 // Barrier boxes not matched one by one: each joins the contour box it overlaps (by at least
 // group_overlap of its width) whose ground line passes closest to its bottom edge; where two or
-// more boxes join one contour and their union passes the IoU gate against it, each gets a match.
+// more boxes join one contour and their union passes group_iou against it, each gets a match.
+// With iou_kind width and a bottom tolerance, a contour whose ground line is farther from a box's
+// bottom than the tolerance cannot be its home.
 // Appends to `out`; `matched[i]` marks detection i as matched already.
 void group_barrier_boxes(const Detections& dets, const ContourBoxes& contours, const MatchParams& p,
                          std::vector<char>* matched, Matches* out);

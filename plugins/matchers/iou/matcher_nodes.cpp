@@ -71,6 +71,8 @@ class PaperMatcher : public roadwork::Node {
         "(the ECU fuses abutting barriers; the CNN boxes each element)");
     c.option_double("group_overlap", 0.5).range(0.0, 1.0).describe(
         "share of a barrier box's width that must lie on a contour box to join its group");
+    c.option_double("group_iou", 0.7).range(0.0, 1.0).describe(
+        "IoU a group's union must exceed against its contour box (a wall behind a row overlaps half of it)");
   }
   Status open(OpenContext& ctx) override {
     ROADWORK_RETURN_IF_ERROR(read_common(ctx.options(), &params_));
@@ -78,6 +80,7 @@ class PaperMatcher : public roadwork::Node {
       return Status::invalid("candidate_choice must be bottom_line or highest_iou");
     params_.group_barriers = ctx.options().get_bool("group_barriers");
     params_.group_overlap = ctx.options().get_double("group_overlap");
+    params_.group_iou = ctx.options().get_double("group_iou");
     return Status::ok();
   }
   Status process(Context& ctx) override {
