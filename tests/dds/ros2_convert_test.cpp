@@ -326,3 +326,113 @@ TEST(Ros2Convert, TrackedObjectsGoThereAndBackAndAHullBecomesAPolygonStamped) {
 }
 
 }  // namespace
+
+#include <cstring>
+#include <limits>
+
+#include "point_cloud_convert.h"
+
+namespace {
+
+// POINT_CLOUD goes out in the SDK's own layout and comes back equal through CDR.
+TEST(Ros2PointCloud, TheSdkLayoutGoesThereAndBackThroughCdr) {
+  roadwork::PointCloud c;
+  for (int i = 0; i < 5; ++i) {
+    roadwork::CloudPoint q;
+    q.x = 1.5f * i;
+    q.y = -0.25f * i;
+    q.z = 0.1f + i;
+    q.intensity = 0.5f;
+    q.ring = static_cast<std::uint16_t>(i * 3);
+    q.time = 0.01f * i;
+    c.points.push_back(q);
+  }
+  const auto m = roadwork::dds::to_ros(c, roadwork::from_seconds(12.5), "base_link");
+  EXPECT_EQ(m.point_step(), 24u);
+  EXPECT_EQ(m.width(), 5u);
+  ASSERT_EQ(m.fields().size(), 6u);
+  EXPECT_EQ(m.fields()[4].name(), "ring");
+  EXPECT_EQ(m.fields()[4].offset(), 16u);
+  EXPECT_EQ(m.fields()[4].datatype(), 4);  // UINT16
+  std::vector<std::uint8_t> b;
+  ASSERT_TRUE((roadwork::dds::encode_cdr<sensor_msgs::msg::dds_::PointCloud2_PubSubType>(m, &b)));
+  sensor_msgs::msg::dds_::PointCloud2_ wire;
+  std::string why;
+  ASSERT_TRUE((roadwork::dds::decode_cdr<sensor_msgs::msg::dds_::PointCloud2_PubSubType>(b.data(), b.size(), &wire, &why)));
+  roadwork::PointCloud back;
+  roadwork::Timestamp t = 0;
+  ASSERT_TRUE(roadwork::dds::from_ros(wire, &back, &t, &why)) << why;
+  EXPECT_EQ(t, roadwork::from_seconds(12.5));
+  EXPECT_EQ(back.frame_id, "base_link");
+  EXPECT_EQ(back.rings, 13);
+  ASSERT_EQ(back.points.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_FLOAT_EQ(back.points[i].x, c.points[i].x);
+    EXPECT_FLOAT_EQ(back.points[i].z, c.points[i].z);
+    EXPECT_EQ(back.points[i].ring, c.points[i].ring);
+    EXPECT_FLOAT_EQ(back.points[i].time, c.points[i].time);
+  }
+}
+
+// A driver's own layout (x, y, z, a gap, intensity, integer nanosecond offsets t, a channel
+// number, 32-byte points), with a NaN return, is read by field name; bad layouts are refused.
+TEST(Ros2PointCloud, ForeignLayoutsAreReadByNameAndBadOnesRefused) {
+  sensor_msgs::msg::dds_::PointCloud2_ m;
+  auto f = [](const char* name, std::uint32_t offset, std::uint8_t type) {
+    sensor_msgs::msg::dds_::PointField_ x;
+    x.name(name);
+    x.offset(offset);
+    x.datatype(type);
+    x.count(1);
+    return x;
+  };
+  m.fields({f("x", 0, 7), f("y", 4, 7), f("z", 8, 7), f("intensity", 16, 7), f("t", 20, 6), f("ring", 24, 2)});
+  m.height(1);
+  m.width(3);
+  m.point_step(32);
+  m.row_step(96);
+  m.data(std::vector<std::uint8_t>(96, 0));
+  auto put = [&](int i, std::uint32_t off, auto v) { std::memcpy(m.data().data() + 32 * i + off, &v, sizeof v); };
+  for (int i = 0; i < 3; ++i) {
+    put(i, 0, 10.0f + i);
+    put(i, 4, -1.0f);
+    put(i, 8, i == 1 ? std::numeric_limits<float>::quiet_NaN() : 0.5f);
+    put(i, 16, 200.0f);
+    put(i, 20, static_cast<std::uint32_t>(5'000'000 * i));  // 5 ms apart
+    put(i, 24, static_cast<std::uint8_t>(40 + i));
+  }
+  roadwork::PointCloud c;
+  roadwork::Timestamp t = 0;
+  std::string why;
+  std::size_t dropped = 0;
+  ASSERT_TRUE(roadwork::dds::from_ros(m, &c, &t, &why, &dropped)) << why;
+  EXPECT_EQ(dropped, 1u);
+  ASSERT_EQ(c.points.size(), 2u);
+  EXPECT_FLOAT_EQ(c.points[1].x, 12.0f);
+  EXPECT_FLOAT_EQ(c.points[1].intensity, 200.0f);
+  EXPECT_EQ(c.points[1].ring, 42);
+  EXPECT_NEAR(c.points[1].time, 0.010, 1e-6);
+  EXPECT_EQ(c.rings, 43);
+
+  auto refused = [&](sensor_msgs::msg::dds_::PointCloud2_ bad, const char* expect) {
+    EXPECT_FALSE(roadwork::dds::from_ros(bad, &c, &t, &why));
+    EXPECT_NE(why.find(expect), std::string::npos) << why;
+  };
+  auto short_data = m;
+  short_data.data().resize(95);
+  refused(short_data, "data holds 95 bytes");
+  auto no_z = m;
+  no_z.fields().erase(no_z.fields().begin() + 2);
+  refused(no_z, "x, y and z");
+  auto outside = m;
+  outside.fields()[3].offset(30);  // a FLOAT32 at 30 runs past the 32-byte point
+  refused(outside, "does not fit");
+  auto big = m;
+  big.is_bigendian(true);
+  refused(big, "big-endian");
+  auto rows = m;
+  rows.row_step(64);  // three 32-byte points do not fit a 64-byte row
+  refused(rows, "cannot hold");
+}
+
+}  // namespace

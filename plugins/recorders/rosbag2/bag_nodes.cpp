@@ -78,7 +78,7 @@ const PortDef kPlayed[] = {
     {"IMAGE", "IMAGE", ImageWire::kTopic},        {"INFO", "CAMERA_INFO", CameraInfoWire::kTopic},
     {"OBJECTS", "LIDAR_OBJECTS", ObjectsWire::kTopic}, {"ODOM", "ODOMETRY", OdometryWire::kTopic},
     {"FIX", "GNSS_FIX", GnssWire::kTopic},        {"ORIGIN", "GEO_ORIGIN", OriginWire::kTopic},
-    {"DETECTIONS", "DETECTIONS", DetectionsWire::kTopic},
+    {"DETECTIONS", "DETECTIONS", DetectionsWire::kTopic}, {"CLOUD", "POINT_CLOUD", PointCloudWire::kTopic},
 };
 
 std::string lower(std::string s) {
@@ -104,6 +104,7 @@ class Player : public roadwork::Node {
     c.output<roadwork::GnssFix>("FIX").describe("sensor_msgs/NavSatFix");
     c.output<roadwork::GeoOrigin>("ORIGIN").describe("roadwork_msgs/GeoOrigin");
     c.output<roadwork::Detections>("DETECTIONS").describe("roadwork_msgs/Detections");
+    c.output<roadwork::PointCloud>("CLOUD").describe("sensor_msgs/PointCloud2");
     c.option_path("bag").mandatory().existing().describe("bag folder (metadata.yaml and a .db3 or .mcap), or the file");
     for (const PortDef& p : kPlayed)
       c.option_string(lower(p.port) + "_topic", p.topic)
@@ -220,6 +221,7 @@ class Player : public roadwork::Node {
     if (port == "FIX" && type == GnssWire::kRosType) return std::make_unique<WireCodec<GnssWire>>();
     if (port == "ORIGIN" && type == OriginWire::kRosType) return std::make_unique<WireCodec<OriginWire>>();
     if (port == "DETECTIONS" && type == DetectionsWire::kRosType) return std::make_unique<WireCodec<DetectionsWire>>();
+    if (port == "CLOUD" && type == PointCloudWire::kRosType) return std::make_unique<WireCodec<PointCloudWire>>();
     return nullptr;
   }
 
@@ -271,7 +273,7 @@ const RecordedPort kRecorded[] = {
     {"IMAGE", ImageWire::kTopic},     {"INFO", CameraInfoWire::kTopic}, {"OBJECTS", ObjectsWire::kTopic},
     {"ODOM", OdometryWire::kTopic},   {"FIX", GnssWire::kTopic},        {"ORIGIN", OriginWire::kTopic},
     {"DETECTIONS", DetectionsWire::kTopic}, {"TRACKED", TrackedWire::kTopic}, {"ACTIVE", ActiveWire::kTopic},
-    {"FINISHED", FinishedWire::kTopic},
+    {"FINISHED", FinishedWire::kTopic}, {"CLOUD", PointCloudWire::kTopic},
 };
 
 class Recorder : public roadwork::Node {
@@ -287,6 +289,7 @@ class Recorder : public roadwork::Node {
     c.input<roadwork::TrackedObjects>("TRACKED").trigger().optional_port().describe("as roadwork_msgs/TrackedObjects");
     c.input<roadwork::Roadworks>("ACTIVE").trigger().optional_port().describe("open sites, roadwork_msgs/Roadworks");
     c.input<roadwork::Roadworks>("FINISHED").trigger().optional_port().describe("finished sites, roadwork_msgs/Roadworks");
+    c.input<roadwork::PointCloud>("CLOUD").trigger().optional_port().describe("as sensor_msgs/PointCloud2");
     c.option_string("bag", "bag").describe("bag folder, in the output folder; must not exist yet");
     c.option_string("storage", "mcap").one_of({"mcap", "sqlite3"}).describe("storage format");
     c.option_string("compression", "none").one_of({"none", "zstd", "lz4"}).describe("MCAP chunk compression");
@@ -357,6 +360,7 @@ class Recorder : public roadwork::Node {
     if (port == "ORIGIN") return std::make_unique<WireCodec<OriginWire>>();
     if (port == "DETECTIONS") return std::make_unique<WireCodec<DetectionsWire>>();
     if (port == "TRACKED") return std::make_unique<WireCodec<TrackedWire>>();
+    if (port == "CLOUD") return std::make_unique<WireCodec<PointCloudWire>>(f);
     return std::make_unique<WireCodec<ActiveWire>>();  // ACTIVE, FINISHED
   }
   // rosbag2's offered_qos_profiles: reliable, keep last 10, volatile (latched: transient local).

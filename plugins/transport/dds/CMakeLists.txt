@@ -56,7 +56,7 @@ set_target_properties(roadwork_ros2_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON
 target_compile_options(roadwork_ros2_msgs PRIVATE -w)  # generated code, not ours to warn about
 
 # The library that knows the wire (participants, ROS 2 conversions) and nothing of nodes.
-add_library(roadwork_dds STATIC participant.cpp ros2_convert.cpp idl_schema.cpp)
+add_library(roadwork_dds STATIC participant.cpp ros2_convert.cpp point_cloud_convert.cpp idl_schema.cpp)
 target_include_directories(roadwork_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(roadwork_dds PUBLIC roadwork_ros2_msgs RoadworkSDK::sdk PRIVATE RoadworkSDK::geo opencv_imgcodecs opencv_imgproc)
 set_target_properties(roadwork_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -17,11 +17,13 @@
 #include "roadwork_msgs/msg/TrackedObjectsPubSubTypes.h"
 #include "roadwork_msgs/msg/TruthBoxesPubSubTypes.h"
 #include "image_direct.h"
+#include "point_cloud_convert.h"
 #include "ros2_convert.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "sensor_msgs/msg/NavSatFixPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 
 namespace roadwork::dds::wire {
 
@@ -80,6 +82,22 @@ struct GnssWire {
     return roadwork::dds::from_ros(m, v, t, why);
   }
   static Ros to(const Sdk& v, Timestamp t, const Config& c) { return roadwork::dds::to_ros(v, t, c.frame("gnss")); }
+};
+
+// Point clouds in the SDK's layout out, any x/y/z float layout in (point_cloud_convert.h).
+struct PointCloudWire {
+  static constexpr const char* kRosType = "sensor_msgs/msg/PointCloud2";
+  using Sdk = roadwork::PointCloud;
+  using Ros = sensor_msgs::msg::dds_::PointCloud2_;
+  using PubSub = sensor_msgs::msg::dds_::PointCloud2_PubSubType;
+  using Config = FrameConfig;
+  static constexpr const char* kPort = "CLOUD";
+  static constexpr const char* kTopic = "/points";
+  static constexpr bool kLatched = false;
+  static bool from(const Ros& m, Sdk* v, Timestamp* t, std::string* why, const Config&) {
+    return roadwork::dds::from_ros(m, v, t, why);
+  }
+  static Ros to(const Sdk& v, Timestamp t, const Config& c) { return roadwork::dds::to_ros(v, t, c.frame("base_link")); }
 };
 
 struct ImageWire {
