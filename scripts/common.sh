@@ -12,6 +12,7 @@ ROADWORK_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtorch-dev
   libfastrtps-dev libfastcdr-dev fastddsgen libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
+  libpcl-dev clang libclang-rt-14-dev
   python3 python3-numpy python3-torch python3-onnx python3-matplotlib python3-opencv python3-yaml
 )
 
