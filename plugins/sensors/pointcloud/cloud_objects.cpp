@@ -48,10 +48,11 @@ LidarObjects CloudObjects::process(const PointCloud& cloud, const Pose2& pose, d
     obj.id = ids[k].id;
     obj.age = ids[k].age;
     obj.contour = outlines[k];
-    // The box of every point of the cluster, not only of the visible outline.
+    // The box of the whole cluster, not only of the visible outline; its cells stand for its
+    // returns (within half a cell) at a fraction of the cost.
     Polyline footprint;
-    footprint.reserve(seg.clusters[source[k]].size());
-    for (const Vec3& q : seg.clusters[source[k]]) footprint.push_back(q.head<2>());
+    footprint.reserve(seg.cells[source[k]].size());
+    for (const Vec3& q : seg.cells[source[k]]) footprint.push_back(q.head<2>());
     Vec2 center, size;
     double yaw;
     geometry::min_area_box(footprint, &center, &size, &yaw);

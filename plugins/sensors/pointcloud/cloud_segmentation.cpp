@@ -134,6 +134,12 @@ void segment(const std::vector<CloudPoint>& points, const SegmentParams& p, Segm
   for (std::size_t c = 0; c < clusters.size(); ++c)
     for (int i : clusters[c].indices) label[static_cast<std::size_t>(i)] = static_cast<int>(c);
   out->clusters.assign(clusters.size(), {});
+  out->cells.assign(clusters.size(), {});
+  for (std::size_t c = 0; c < clusters.size(); ++c)
+    for (int i : clusters[c].indices) {
+      const auto& q = (*cells)[static_cast<std::size_t>(i)];
+      out->cells[c].emplace_back(q.x, q.y, q.z);
+    }
   for (std::size_t i = 0; i < above->size(); ++i) {
     const auto& q = (*above)[i];
     const int cell = p.voxel_m > 0 ? grid.getCentroidIndex(q) : static_cast<int>(i);

@@ -30,6 +30,7 @@ struct Segmentation {
   // The returns of each object candidate: x, y in the vehicle frame, z the height above the
   // ground plane.
   std::vector<std::vector<Vec3>> clusters;
+  std::vector<std::vector<Vec3>> cells;  // the same clusters as grid cells (centroids): boxes, fast
   Eigen::Vector4d ground{0, 0, 1, 0};       // plane a x + b y + c z + d = 0 (c > 0)
   bool ground_found = false;
   std::size_t input = 0, kept = 0, ground_points = 0, voxels = 0;  // voxels: cells above the ground
