@@ -2,8 +2,8 @@
 // grouping: the LUX-ECU rig (graphs/sim_oracle_curve_aware.yaml) and the car with one spinning
 // LiDAR (graphs/pointcloud_vehicle.yaml, 128 beams, 3 cm range noise). Each must find every site,
 // report none false and localize to the targets (reference points mean <= 0.15 m, max <= 0.5 m);
-// per site, the two vehicles' start/end/far-corner points must agree within 0.5 m. Two drives
-// have explicit, smaller allowances for the point-cloud car (below).
+// per site, the two vehicles' start/end/far-corner points must agree within 0.5 m. One drive has
+// an explicit allowance for the point-cloud car (below).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -40,10 +40,7 @@ struct Summary {
 };
 
 // Where the point-cloud car does not reach the LUX graph's targets yet, what it does reach; every
-// other drive must meet them. Both are open (docs/lidar.md, "Known limits"):
-//  - sidewalk_excavation: a 2 m wall 1.1 m behind the enclosure's far row, seen over the row from
-//    the roof, is matched as that row's barriers (at 30 m the camera cannot tell 1 m of depth by
-//    the ground line); the LUX at bumper height never sees the wall. One false roadwork.
+// other drive must meet them. Open (docs/lidar.md, "Known limits"):
 //  - intersection_blockage: the enclosure's far left corner is hidden behind its left side; the
 //    hull is cut there and the far-corner point slides 0.77 m along the back edge.
 struct Allowance {
@@ -52,7 +49,6 @@ struct Allowance {
 };
 Allowance allowance(const std::string& who, const std::string& sc) {
   if (who != "point cloud") return {};
-  if (sc == "sidewalk_excavation") return {1, 0.5};
   if (sc == "intersection_blockage") return {0, 0.85};
   return {};
 }

@@ -259,3 +259,52 @@ TEST(AssumedHeight, FullIouCanNeverMatchAConeWidthIouDoes) {
     }
   }
 }
+
+namespace {
+
+m::MatchParams width_params() {
+  m::MatchParams p;
+  p.iou_kind = m::IouKind::kWidth;
+  return p;
+}
+
+}  // namespace
+
+// A point-cloud LiDAR measures heights: a barrier box matches no 2 m wall, an object without a
+// measured height (an ECU's lists) is matched as before, and a 1 m object is a barrier.
+TEST(PaperMatcher, AMeasuredHeightRulesOutObjectsTooTallForTheClass) {
+  Detections d;
+  d.items = {det(roadwork::kBarrier, {100, 200, 300, 300})};
+  for (const auto& [height, matches] : {std::pair<double, size_t>{2.0, 0}, {0.0, 1}, {1.0, 1}}) {
+    ContourBoxes c;
+    c.boxes = {contour(1, {100, 180, 300, 300})};
+    c.boxes[0].height = height;
+    EXPECT_EQ(m::match_paper(d, c, width_params()).items.size(), matches) << "height " << height;
+  }
+  Detections panel;
+  panel.items = {det(roadwork::kPanelPassLeft, {100, 200, 130, 300})};
+  ContourBoxes c;
+  c.boxes = {contour(1, {100, 180, 130, 300})};
+  c.boxes[0].height = 1.6;  // a panel with its light
+  EXPECT_EQ(m::match_paper(panel, c, width_params()).items.size(), 1u);
+}
+
+// Three barrier boxes on one long contour, none matching it alone: the group matches when its
+// union reaches group_iou and every box's bottom is on the contour's ground line.
+TEST(PaperMatcher, BarrierGroupsNeedAUnionIouOfGroupIouAndTheirGroundLine) {
+  Detections d;
+  d.items = {det(roadwork::kBarrier, {100, 200, 300, 300}), det(roadwork::kBarrier, {300, 200, 500, 300}),
+             det(roadwork::kBarrier, {500, 200, 700, 300})};
+  auto run = [&](Box contour_box, double bottom, double group_iou) {
+    ContourBoxes c;
+    c.boxes = {contour(1, contour_box)};
+    c.boxes[0].bottom_y = bottom;
+    m::MatchParams p = width_params();
+    p.group_iou = group_iou;
+    return m::match_paper(d, c, p).items.size();
+  };
+  EXPECT_EQ(run({100, 150, 700, 300}, 300, 0.7), 3u);   // the row: union IoU 1
+  EXPECT_EQ(run({100, 150, 1100, 300}, 300, 0.7), 0u);  // a wall running on past the row: 0.6
+  EXPECT_EQ(run({100, 150, 1100, 300}, 300, 0.5), 3u);  // ... which the looser gate took
+  EXPECT_EQ(run({100, 150, 700, 300}, 250, 0.7), 0u);   // ground line 50 px above the boxes' bottoms
+}

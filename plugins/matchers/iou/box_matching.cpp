@@ -40,8 +40,14 @@ bool size_ok(const Detection& det, const ContourBox& contour, const MatchParams&
   return contour_size <= p.max_size_ratio * det_size;
 }
 
+bool too_tall(const Detection& det, const ContourBox& contour, const MatchParams& p) {
+  return contour.height > 0 && det.class_id >= 0 && det.class_id < kNumClasses &&
+         contour.height > p.max_height[static_cast<size_t>(det.class_id)];
+}
+
 bool is_candidate(const Detection& det, const ContourBox& contour, const MatchParams& p, double* iou) {
   if (!contour.in_image || !det.box.valid()) return false;
+  if (too_tall(det, contour, p)) return false;
   if (contour.distance > p.max_distance) return false;
   const double v = box_iou(det.box, contour.box, p.iou_kind);
   if (iou) *iou = v;
@@ -97,7 +103,7 @@ void group_barrier_boxes(const Detections& dets, const ContourBoxes& contours, c
     double best = std::numeric_limits<double>::infinity();
     for (size_t ci = 0; ci < contours.boxes.size(); ++ci) {
       const ContourBox& c = contours.boxes[ci];
-      if (!c.in_image || c.distance > p.max_distance) continue;
+      if (!c.in_image || c.distance > p.max_distance || too_tall(d, c, p)) continue;
       const double overlap = std::min(d.box.x1, c.box.x1) - std::max(d.box.x0, c.box.x0);
       if (overlap < p.group_overlap * d.box.width()) continue;
       const double gap = ground_line_gap(c, 0.5 * (d.box.x0 + d.box.x1), d.box.y1);

@@ -7,6 +7,7 @@
 // IoU among the same candidates, for comparison.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -38,7 +39,14 @@ struct MatchParams {
   // IoU a group's union must reach against its contour: stricter than one box's gate, as a long
   // contour behind a row (a wall seen over it) still overlaps half of it.
   double group_iou = 0.7;
+  // Where the LiDAR measured an object's height (point clouds; an ECU's lists do not carry it), a
+  // box of class c matches no object taller than max_height[c]: a wall seen over a barrier row
+  // lines up with the row in the image. Barrier, cone, pass-left panel, pass-right panel (m).
+  std::array<double, kNumClasses> max_height{{1.5, 1.2, 2.1, 2.1}};
 };
+
+// Whether a measured object height rules out a detection's class.
+bool too_tall(const Detection& det, const ContourBox& contour, const MatchParams& p);
 
 bool parse_iou_kind(const std::string& s, IouKind* out);
 bool parse_size_measure(const std::string& s, SizeMeasure* out);

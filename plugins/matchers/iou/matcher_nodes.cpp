@@ -31,6 +31,9 @@ void common_contract(Contract& c, const char* default_iou_kind) {
       "its bottom edge (rejects objects behind); 0: off");
   c.option_double("max_distance", 50.0).range(0.0, 1000.0).describe(
       "only LiDAR objects within this distance of the vehicle are matched (m)");
+  c.option_doubles("max_heights", {1.5, 1.2, 2.1, 2.1}).describe(
+      "barrier, cone, pass-left and pass-right panel boxes match no LiDAR object measured taller (m); "
+      "objects without a measured height (ECU lists) are not checked");
 }
 
 Status read_common(const roadwork::Options& o, m::MatchParams* p) {
@@ -38,6 +41,14 @@ Status read_common(const roadwork::Options& o, m::MatchParams* p) {
   p->max_size_ratio = o.get_double("max_size_ratio");
   p->max_distance = o.get_double("max_distance");
   p->bottom_tolerance = o.get_double("bottom_tolerance");
+  const auto heights = o.get_doubles("max_heights");
+  if (heights.size() != static_cast<size_t>(roadwork::kNumClasses))
+    return Status::invalid("max_heights needs one height per class (barrier, cone, pass-left, pass-right), got " +
+                           std::to_string(heights.size()));
+  for (size_t i = 0; i < heights.size(); ++i) {
+    if (!(heights[i] > 0)) return Status::invalid("max_heights must be positive");
+    p->max_height[i] = heights[i];
+  }
   if (!m::parse_iou_kind(o.get_string("iou_kind"), &p->iou_kind))
     return Status::invalid("iou_kind must be full or width");
   if (!m::parse_size_measure(o.get_string("size_measure"), &p->size_measure))

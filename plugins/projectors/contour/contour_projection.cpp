@@ -126,6 +126,7 @@ ContourBoxes project_scan(const LidarObjects& scan, const Pose2& pose_lidar,
   for (const LidarObject& obj : scan.objects) {
     ContourBox box;
     box.lidar_id = obj.id;
+    box.height = obj.height;
     box.contour_vehicle = obj.contour;
     box.contour_world.reserve(obj.contour.size());
     for (const Vec2& p : obj.contour) box.contour_world.push_back(pose_lidar.to_world(p));

@@ -18,6 +18,7 @@ LidarObjects CloudObjects::process(const PointCloud& cloud, const Pose2& pose, d
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Polyline> outlines;
   std::vector<std::size_t> source;
+  std::vector<double> heights;
   outlines.reserve(seg.clusters.size());
   for (std::size_t i = 0; i < seg.clusters.size(); ++i) {
     const auto& c = seg.clusters[i];
@@ -28,6 +29,7 @@ LidarObjects CloudObjects::process(const PointCloud& cloud, const Pose2& pose, d
     if (outline.empty()) continue;
     outlines.push_back(std::move(outline));
     source.push_back(i);
+    heights.push_back(top);
   }
   // Ids follow the clusters' returns, not their outlines: an outline of two points shifts by
   // metres as the visible face of an object changes, its returns do not.
@@ -46,6 +48,7 @@ LidarObjects CloudObjects::process(const PointCloud& cloud, const Pose2& pose, d
   for (std::size_t k = 0; k < outlines.size(); ++k) {
     LidarObject obj;
     obj.id = ids[k].id;
+    obj.height = heights[k];
     obj.age = ids[k].age;
     obj.contour = outlines[k];
     // The box of the whole cluster, not only of the visible outline; its cells stand for its

@@ -322,8 +322,8 @@ bool from_ros(const roadwork_msgs::msg::dds_::LidarObjects_& m, LidarObjects* ou
   for (size_t i = 0; i < m.objects().size(); ++i) {
     const auto& o = m.objects()[i];
     if (!finite_points(o.contour()) || !finite_points({o.reference(), o.velocity(), o.size()}) ||
-        !std::isfinite(o.yaw())) {
-      *why = "object " + std::to_string(i) + " (id " + std::to_string(o.id()) + ") has a non-finite number";
+        !std::isfinite(o.yaw()) || !std::isfinite(o.height()) || o.height() < 0) {
+      *why = "object " + std::to_string(i) + " (id " + std::to_string(o.id()) + ") has a non-finite number or a negative height";
       return false;
     }
     LidarObject lo;
@@ -336,6 +336,7 @@ bool from_ros(const roadwork_msgs::msg::dds_::LidarObjects_& m, LidarObjects* ou
     lo.classification = o.classification();
     lo.flags = o.flags();
     lo.age = o.age();
+    lo.height = o.height();
     out->objects.push_back(std::move(lo));
   }
   return true;
@@ -358,6 +359,7 @@ roadwork_msgs::msg::dds_::LidarObjects_ to_ros(const LidarObjects& o, Timestamp 
     r.classification(lo.classification);
     r.flags(lo.flags);
     r.age(lo.age);
+    r.height(lo.height);
     m.objects().push_back(std::move(r));
   }
   return m;
@@ -598,7 +600,7 @@ bool from_ros(const roadwork_msgs::msg::dds_::TrackedObjects_& m, TrackedObjects
   for (size_t i = 0; i < m.objects().size(); ++i) {
     const auto& o = m.objects()[i];
     if (!finite_points(o.contour_world()) || !std::isfinite(o.distance())) {
-      *why = "tracked object " + std::to_string(i) + " has a non-finite number";
+      *why = "tracked object " + std::to_string(i) + " has a non-finite number or a negative height";
       return false;
     }
     TrackedObject t;

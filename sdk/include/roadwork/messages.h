@@ -139,6 +139,7 @@ struct LidarObject {
                                      // 3 pedestrian, 4 bike, 5 car, 6 truck
   std::uint16_t flags = 0;
   std::uint32_t age = 0;  // scans since first seen
+  double height = 0.0;    // top above the ground (m); 0: not measured (an ECU's object lists)
 };
 
 struct LidarObjects {
@@ -208,6 +209,7 @@ struct ContourBox {
   Polyline bottom_px;         // projected ground contour, pixels
   Polyline top_px;            // projected upper contour at the assumed height, pixels
   double bottom_y = 0.0;      // mean y of the bottom line (pixels): the matcher's tie-break
+  double height = 0.0;        // the LiDAR object's measured height (m); 0: not measured
 };
 
 struct ContourBoxes {

@@ -11,7 +11,8 @@
 // ABI 2: Contract records whether a node declared its queue; Matches carries the packets it joins.
 // API 2: roadwork/output_file.h, roadwork/json.h, Matches::contour_of / detection_of.
 // API 3: PointCloud / CloudPoint (POINT_CLOUD).
-#define ROADWORK_ABI_VERSION 2
+// ABI 3: LidarObject::height and ContourBox::height (a point-cloud LiDAR measures heights).
+#define ROADWORK_ABI_VERSION 3
 #define ROADWORK_API_VERSION 3
 
 #define ROADWORK_VERSION_STRING "0.1.0"
