@@ -24,17 +24,6 @@ Drive point_cloud_drive(const std::string& scenario, const char* preset = "128")
                {{"detector", "oracle"}, {"fusion", "subgraphs/fusion_curve_aware.yaml"}, {"preset", preset}});
 }
 
-// The finished roadwork scored for each true site, by site name.
-std::map<std::string, const Roadwork*> matched(const Drive& d) {
-  std::map<std::string, const Roadwork*> out;
-  for (const TrueSite& t : d.truth)
-    for (const Roadwork& r : d.finished)
-      if (distance_to(t.start, r.outline_world) <= 3.0 && distance_to(t.end, r.outline_world) <= 3.0 &&
-          (!out.count(t.name) || (r.start_world - t.start).norm() < (out[t.name]->start_world - t.start).norm()))
-        out[t.name] = &r;
-  return out;
-}
-
 struct Summary {
   double mean = 0, max = 0;
 };
@@ -78,12 +67,13 @@ TEST_P(BothVehicles, FindTheSameSitesAndLocalizeThemAlike) {
     const Summary a = check("LUX", sc, ls), b = check("point cloud", sc, ps);
     for (const auto& e : ls.errors) lux_errors.push_back(e.error);
     for (const auto& e : ps.errors) pc_errors.push_back(e.error);
-    const auto ml = matched(lux), mp = matched(pc);
+    std::map<std::string, size_t> in_pc(ps.matched.begin(), ps.matched.end());
     double apart = 0;
-    for (const auto& [site, r] : ml) {
-      auto it = mp.find(site);
-      if (it == mp.end()) continue;  // reported as a miss above
-      const Roadwork& q = *it->second;
+    for (const auto& [site, li] : ls.matched) {
+      auto it = in_pc.find(site);
+      if (it == in_pc.end()) continue;  // reported as a miss above
+      const Roadwork* r = &lux.finished[li];
+      const Roadwork& q = pc.finished[it->second];
       for (const auto& [name, d] : {std::pair<const char*, double>{"start", (r->start_world - q.start_world).norm()},
                                     {"end", (r->end_world - q.end_world).norm()},
                                     {"far corner", (r->far_corner_world - q.far_corner_world).norm()}}) {

@@ -92,6 +92,7 @@ struct Score {
   int false_sites = 0;  // unmatched roadworks anywhere else
   std::vector<PointError> errors;
   std::vector<std::pair<std::string, double>> coverage;  // per found site: outline share within 0.5 m
+  std::vector<std::pair<std::string, size_t>> matched;   // per found site: its Drive::finished index
 };
 
 inline bool on_site(const Roadwork& r, const TrueSite& t) {
@@ -125,6 +126,7 @@ inline Score score(const std::string& scenario, const Drive& d) {
     if (best < 0) continue;
     used[best] = 1;
     ++s.found;
+    s.matched.emplace_back(t.name, static_cast<size_t>(best));
     const Roadwork& r = d.finished[best];
     s.errors.push_back({scenario, t.name, "start", (r.start_world - t.start).norm()});
     s.errors.push_back({scenario, t.name, "end", (r.end_world - t.end).norm()});

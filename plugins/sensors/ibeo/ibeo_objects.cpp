@@ -82,6 +82,30 @@ Point2 read_cm_point(ByteReader& r, const char* x_name, const char* y_name) {
   return p;
 }
 
+// The fields 0x2280 and 0x2225 share, from the object id to the reserved block before the
+// contour count; the two types differ only in what the 2 bytes after the time stamp hold.
+void read_ecu_object_head(ByteReader& r, Object& o, const char* age_field) {
+  o.id = r.u16("object id");
+  o.flags = r.u16("flags");
+  o.age = r.u32("object age");
+  r.skip(8, "object time stamp");
+  r.skip(2, age_field);
+  o.classification = r.u8("classification");
+  r.skip(1, "classification certainty");
+  r.skip(4, "classification age");
+  r.skip(16, "bounding box centre and size");
+  o.box_center = read_float_point(r, "object box centre x", "object box centre y");
+  r.skip(8, "object box centre sigma");
+  o.box_size = read_float_point(r, "object box length", "object box width");
+  r.skip(8, "object box size sigma");
+  o.yaw = r.f32("object box orientation");
+  r.skip(4, "object box orientation sigma");
+  r.skip(16, "relative velocity and its sigma");
+  o.velocity = read_float_point(r, "absolute velocity x", "absolute velocity y");
+  r.skip(8, "absolute velocity sigma");
+  r.skip(18, "reserved block");
+}
+
 }  // namespace
 
 Result<ObjectList> decode_objects_ecu_et(const std::uint8_t* payload, std::size_t size) {
@@ -92,25 +116,7 @@ Result<ObjectList> decode_objects_ecu_et(const std::uint8_t* payload, std::size_
   for (std::size_t i = 0; i < count && r.ok(); ++i) {
     r.set_item("object", i);
     Object& o = list.objects.emplace_back();
-    o.id = r.u16("object id");
-    o.flags = r.u16("flags");
-    o.age = r.u32("object age");
-    r.skip(8, "object time stamp");
-    r.skip(2, "prediction age");
-    o.classification = r.u8("classification");
-    r.skip(1, "classification certainty");
-    r.skip(4, "classification age");
-    r.skip(16, "bounding box centre and size");
-    o.box_center = read_float_point(r, "object box centre x", "object box centre y");
-    r.skip(8, "object box centre sigma");
-    o.box_size = read_float_point(r, "object box length", "object box width");
-    r.skip(8, "object box size sigma");
-    o.yaw = r.f32("object box orientation");
-    r.skip(4, "object box orientation sigma");
-    r.skip(16, "relative velocity and its sigma");
-    o.velocity = read_float_point(r, "absolute velocity x", "absolute velocity y");
-    r.skip(8, "absolute velocity sigma");
-    r.skip(18, "reserved block");
+    read_ecu_object_head(r, o, "prediction age");
     const std::size_t count_offset = r.offset();
     const std::size_t points = r.u8("number of contour points");
     r.skip(1, "index of closest point");
@@ -135,25 +141,7 @@ Result<ObjectList> decode_objects_ecu(const std::uint8_t* payload, std::size_t s
   for (std::size_t i = 0; i < count && r.ok(); ++i) {
     r.set_item("object", i);
     Object& o = list.objects.emplace_back();
-    o.id = r.u16("object id");
-    o.flags = r.u16("flags");
-    o.age = r.u32("object age");
-    r.skip(8, "object time stamp");
-    r.skip(2, "hidden status age");
-    o.classification = r.u8("classification");
-    r.skip(1, "classification certainty");
-    r.skip(4, "classification age");
-    r.skip(16, "bounding box centre and size");
-    o.box_center = read_float_point(r, "object box centre x", "object box centre y");
-    r.skip(8, "object box centre sigma");
-    o.box_size = read_float_point(r, "object box length", "object box width");
-    r.skip(8, "object box size sigma");
-    o.yaw = r.f32("object box orientation");
-    r.skip(4, "object box orientation sigma");
-    r.skip(16, "relative velocity and its sigma");
-    o.velocity = read_float_point(r, "absolute velocity x", "absolute velocity y");
-    r.skip(8, "absolute velocity sigma");
-    r.skip(18, "reserved block");
+    read_ecu_object_head(r, o, "hidden status age");
     const std::size_t count_offset = r.offset();
     const std::size_t points = r.u8("number of contour points");
     r.skip(1, "index of closest point");
