@@ -318,7 +318,12 @@ void Runtime::fire(int node, Timestamp ts) {
 }
 
 void Runtime::poll_source(int node) {
+  // A source that returns at once without emitting or finishing, again and again, is a bug (it
+  // would spin forever); one that waits in process() for data (a socket, a DDS reader) is not,
+  // however long its ECU stays silent. So the limit counts only polls at spinning speed: 100000
+  // of them within 10 s (an average under 100 us).
   constexpr int kMaxEmptyPolls = 100000;
+  constexpr std::int64_t kSpinWindowNs = 10'000'000'000;
   auto& n = *impl_->nodes[node];
   n.emitted = false;
   const std::int64_t t0 = now_ns();
@@ -335,11 +340,19 @@ void Runtime::poll_source(int node) {
   }
   if (n.emitted) {
     n.empty_polls = 0;
+    n.empty_since_ns = 0;
     for (size_t o = 0; o < n.has_out.size(); ++o)
       if (n.has_out[o]) n.fire_ts = std::max(n.fire_ts, n.last_out_ts[o]);
-  } else if (!n.finished && !n.spec->contract().is_live() && ++n.empty_polls > kMaxEmptyPolls) {
-    fail(node, Status::internal("source emitted nothing in " + std::to_string(kMaxEmptyPolls) +
-                                " polls and did not finish"));
+  } else if (!n.finished && !n.spec->contract().is_live()) {
+    if (n.empty_polls++ == 0) n.empty_since_ns = t0;
+    if (n.empty_polls > kMaxEmptyPolls) {
+      if (now_ns() - n.empty_since_ns < kSpinWindowNs) {
+        fail(node, Status::internal("source emitted nothing in " + std::to_string(kMaxEmptyPolls) +
+                                    " polls and did not finish"));
+        return;
+      }
+      n.empty_polls = 0;  // slow polls: it waits for data; start counting afresh
+    }
   }
 }
 

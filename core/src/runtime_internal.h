@@ -66,6 +66,7 @@ struct Runtime::NodeRuntime {
   bool emitted = false;          // during a source poll
   int pending_events = 0;        // source: its packets still in the deterministic queue
   int empty_polls = 0;
+  std::int64_t empty_since_ns = 0;  // when the current run of empty polls began
   Status emit_error;
 
   // Real-time mode.
