@@ -230,7 +230,7 @@ class IdcReader : public roadwork::Node {
         "run, as bag.player; recorded: the reader itself also holds each message until its header time has come on "
         "the wall clock (1x from its first message), in any run: an IDC file standing in for a live ECU in a "
         "--realtime --speed 0 graph");
-    c.option_double("start_s", 0.0).at_least(0).describe("skip to this many seconds after the file's first message");
+    c.option_double("start_s", 0.0).range(0.0, 1e9).describe("skip to this many seconds after the file's first message");
     c.option_int("loop", 1).at_least(0).describe(
         "play the file this many times (0: until stopped), each pass later by the played span and one message gap");
     c.option_string("on_error", "stop").one_of({"stop", "skip"}).describe(

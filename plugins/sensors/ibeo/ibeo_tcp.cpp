@@ -2,6 +2,8 @@
 #include "ibeo_tcp.h"
 
 #include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <unistd.h>
 
@@ -109,6 +111,13 @@ void TcpStream::start_connect() {
     fail(std::string("socket: ") + std::strerror(errno));
     return;
   }
+  // A pulled cable or a powered-off ECU sends no FIN: keepalive probes (after 5 s of silence,
+  // every second, 3 of them) turn such a half-open connection into an error, and a reconnect.
+  const int on = 1, idle = 5, interval = 1, count = 3;
+  ::setsockopt(fd_, SOL_SOCKET, SO_KEEPALIVE, &on, sizeof on);
+  ::setsockopt(fd_, IPPROTO_TCP, TCP_KEEPIDLE, &idle, sizeof idle);
+  ::setsockopt(fd_, IPPROTO_TCP, TCP_KEEPINTVL, &interval, sizeof interval);
+  ::setsockopt(fd_, IPPROTO_TCP, TCP_KEEPCNT, &count, sizeof count);
   if (::connect(fd_, reinterpret_cast<const sockaddr*>(&address_), address_size_) == 0) {
     state_ = State::kConnected;
     ++stats_.connections;

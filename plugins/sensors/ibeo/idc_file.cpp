@@ -271,6 +271,8 @@ std::optional<Error> IdcWriter::write(std::uint8_t device_id, std::uint16_t data
   const std::vector<std::uint8_t> framed = frame_message(device_id, data_type, time, previous_size_, payload);
   std::string why;
   if (!write_all(fd_, framed.data(), framed.size(), why)) {
+    // Cut the torn message off, so that the file keeps whole messages only (disk full).
+    if (::ftruncate(fd_, static_cast<off_t>(written_)) == 0) ::lseek(fd_, static_cast<off_t>(written_), SEEK_SET);
     return Error{part_path() + ": write failed at offset " + std::to_string(written_) + ": " + why, written_};
   }
   written_ += framed.size();
