@@ -77,7 +77,8 @@ TEST_P(BothVehicles, FindTheSameSitesAndLocalizeThemAlike) {
       for (const auto& [name, d] : {std::pair<const char*, double>{"start", (r->start_world - q.start_world).norm()},
                                     {"end", (r->end_world - q.end_world).norm()},
                                     {"far corner", (r->far_corner_world - q.far_corner_world).norm()}}) {
-        EXPECT_LE(d, std::max(0.5, allowance("point cloud", sc).max_error + 0.2))
+        // The allowed drive's far corner may be off by its allowance plus the LUX's own error.
+        EXPECT_LE(d, sc == "intersection_blockage" ? 1.05 : 0.5)
             << sc << " " << site << " " << name << ": the two vehicles disagree";
         apart = std::max(apart, d);
       }

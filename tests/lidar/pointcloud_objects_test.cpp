@@ -71,6 +71,7 @@ TEST(CloudSegmentation, TwoBoxesOnTheGroundAreTwoClustersAndBadPointsAreCounted)
     centres[m.x() < 15 ? 0 : 1] = m;
     EXPECT_GT(top, 0.9);  // heights above the ground plane
   }
+  ASSERT_EQ(centres.size(), 2u) << "both clusters on one side";
   EXPECT_NEAR((centres[0] - Vec2(10, -3)).norm(), 0.0, 0.1);
   EXPECT_NEAR((centres[1] - Vec2(20, 4)).norm(), 0.0, 0.1);
 }

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <set>
+#include <string>
 
 #include "roadwork_sim/spinning_lidar.h"
 #include "roadwork_sim/trajectory.h"
@@ -128,6 +129,19 @@ TEST(SpinningLidar, AWallHidesTheCarBehindIt) {
   std::set<std::uint32_t> seen(lidar.point_objects().begin(), lidar.point_objects().end());
   EXPECT_TRUE(seen.count(wall));
   EXPECT_FALSE(seen.count(car));  // 1.5 m behind a 2.2 m wall, below every beam that clears it
+  // The control: without the wall the same scan sees the car.
+  std::string open_site = kSite;
+  open_site.replace(open_site.find("  - {class: wall, from: 70, to: 120, d: -7.0}\n"),
+                    std::string("  - {class: wall, from: 70, to: 120, d: -7.0}\n").size(), "");
+  auto open = world_from_text(straight_road(open_site));
+  ASSERT_TRUE(open);
+  std::uint32_t open_car = 0;
+  for (const auto& o : open->objects)
+    if (o.kind == ObjectKind::kParkedCar) open_car = o.id;
+  SpinningLidar control(*open, preset("128", 0.0), 3);
+  control.scan(0, Trajectory(open->route).at(3.0).pose);
+  const std::set<std::uint32_t> seen_open(control.point_objects().begin(), control.point_objects().end());
+  EXPECT_TRUE(seen_open.count(open_car));
 }
 
 }  // namespace

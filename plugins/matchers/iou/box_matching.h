@@ -41,8 +41,10 @@ struct MatchParams {
   double group_iou = 0.7;
   // Where the LiDAR measured an object's height (point clouds; an ECU's lists do not carry it), a
   // box of class c matches no object taller than max_height[c]: a wall seen over a barrier row
-  // lines up with the row in the image. Barrier, cone, pass-left panel, pass-right panel (m).
-  std::array<double, kNumClasses> max_height{{1.5, 1.2, 2.1, 2.1}};
+  // lines up with the row in the image. Above what a roadwork row holds — a barrier or cone
+  // clustered with a 1.6 m panel and its light stays matchable — and below a 2 m wall.
+  // Barrier, cone, pass-left panel, pass-right panel (m).
+  std::array<double, kNumClasses> max_height{{1.8, 1.8, 2.1, 2.1}};
 };
 
 // Whether a measured object height rules out a detection's class.

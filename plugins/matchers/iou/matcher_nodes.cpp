@@ -31,7 +31,7 @@ void common_contract(Contract& c, const char* default_iou_kind) {
       "its bottom edge (rejects objects behind); 0: off");
   c.option_double("max_distance", 50.0).range(0.0, 1000.0).describe(
       "only LiDAR objects within this distance of the vehicle are matched (m)");
-  c.option_doubles("max_heights", {1.5, 1.2, 2.1, 2.1}).describe(
+  c.option_doubles("max_heights", {1.8, 1.8, 2.1, 2.1}).describe(
       "barrier, cone, pass-left and pass-right panel boxes match no LiDAR object measured taller (m); "
       "objects without a measured height (ECU lists) are not checked");
 }
@@ -46,7 +46,9 @@ Status read_common(const roadwork::Options& o, m::MatchParams* p) {
     return Status::invalid("max_heights needs one height per class (barrier, cone, pass-left, pass-right), got " +
                            std::to_string(heights.size()));
   for (size_t i = 0; i < heights.size(); ++i) {
-    if (!(heights[i] > 0)) return Status::invalid("max_heights must be positive");
+    if (!(heights[i] > 0))
+      return Status::invalid("max_heights[" + std::to_string(i) + "] is " + std::to_string(heights[i]) +
+                             ": heights must be positive (m)");
     p->max_height[i] = heights[i];
   }
   if (!m::parse_iou_kind(o.get_string("iou_kind"), &p->iou_kind))

@@ -81,7 +81,7 @@ void segment(const std::vector<CloudPoint>& points, const SegmentParams& p, Segm
   // Ground: a plane fitted on an even sample; everything within the threshold of it, or below,
   // goes. What stays has its z replaced by the height above that plane.
   Cloud::Ptr sample(new Cloud);
-  const std::size_t stride = std::max<std::size_t>(1, kept.size() / 4000);
+  const std::size_t stride = std::max<std::size_t>(1, (kept.size() + 3999) / 4000);
   for (std::size_t k = 0; k < kept.size(); k += stride) {
     const CloudPoint& q = points[kept[k]];
     sample->push_back(pcl::PointXYZ(q.x, q.y, q.z));
@@ -93,9 +93,9 @@ void segment(const std::vector<CloudPoint>& points, const SegmentParams& p, Segm
   for (std::uint32_t i : kept) {
     const CloudPoint& q = points[i];
     const double h = g.x() * q.x + g.y() * q.y + g.z() * q.z + g.w();
-    if (h > p.ground_threshold_m) above->push_back(pcl::PointXYZ(q.x, q.y, static_cast<float>(h)));
+    if (h > p.ground_threshold_m && h <= p.max_height_m) above->push_back(pcl::PointXYZ(q.x, q.y, static_cast<float>(h)));
   }
-  out->ground_points = kept.size() - above->size();
+  out->ground_points = kept.size() - above->size();  // (and what is above max_height_m)
   out->us_ground = us_since(&t);
   if (above->empty()) return;
 
@@ -107,9 +107,12 @@ void segment(const std::vector<CloudPoint>& points, const SegmentParams& p, Segm
     cells.reset(new Cloud);
     grid.setInputCloud(above);
     const float leaf = static_cast<float>(p.voxel_m);
-    grid.setLeafSize(leaf, leaf, static_cast<float>(p.max_z_m - p.min_z_m + 1.0));
+    grid.setLeafSize(leaf, leaf, static_cast<float>(p.max_height_m + 1.0));
     grid.setSaveLeafLayout(true);
     grid.filter(*cells);
+    // PCL copies the input and keeps no layout when the grid would have too many cells (the node
+    // refuses such options; this keeps a library caller safe): then cells are the returns.
+    if (grid.getLeafLayout().empty()) cells = above;
   }
   out->voxels = cells->size();
   out->us_voxel = us_since(&t);
@@ -142,7 +145,7 @@ void segment(const std::vector<CloudPoint>& points, const SegmentParams& p, Segm
     }
   for (std::size_t i = 0; i < above->size(); ++i) {
     const auto& q = (*above)[i];
-    const int cell = p.voxel_m > 0 ? grid.getCentroidIndex(q) : static_cast<int>(i);
+    const int cell = cells != above ? grid.getCentroidIndex(q) : static_cast<int>(i);
     if (cell < 0 || static_cast<std::size_t>(cell) >= label.size() || label[static_cast<std::size_t>(cell)] < 0) continue;
     out->clusters[static_cast<std::size_t>(label[static_cast<std::size_t>(cell)])].emplace_back(q.x, q.y, q.z);
   }

@@ -13,9 +13,10 @@ namespace roadwork::pointcloud {
 
 struct SegmentParams {
   double max_range_m = 60.0;     // horizontal distance from the sensor; farther points are dropped
-  double min_z_m = -2.0;         // vehicle-frame height band kept before ground removal
-  double max_z_m = 2.2;          // above: tree canopies, signs, gantries (roadwork objects stand
-                                 // lower: a panel with its light is 1.6 m)
+  double min_z_m = -2.0;         // vehicle-frame band kept before the ground is known; on a
+  double max_z_m = 2.2;          // slope widen it (the ground there lies off z = 0)
+  double max_height_m = 2.2;     // above the fitted ground: tree canopies, signs, gantries are
+                                 // higher (a panel with its light is 1.6 m)
   double voxel_m = 0.10;         // grid cell in the plane; 0: no voxel filter
   double ground_threshold_m = 0.15;  // points this close to the fitted ground plane are ground
   double ground_max_tilt_deg = 10.0; // the plane's normal may lean this far from vertical

@@ -81,7 +81,7 @@ std::vector<TrackedCluster> ClusterTracker::update(const std::vector<Polyline>& 
       t = static_cast<int>(tracks_.size() - 1);
     } else if (dt > 0) {
       Track& tr = tracks_[static_cast<std::size_t>(t)];
-      const Vec2 v = (centers[c] - tr.center) / dt;
+      const Vec2 v = (centers[c] - tr.center) / (dt * (tr.missed + 1));  // coasted scans too
       tr.velocity = tr.age == 0 ? v : 0.7 * tr.velocity + 0.3 * v;
       ++tr.age;
     }

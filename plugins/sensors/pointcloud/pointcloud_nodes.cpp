@@ -29,7 +29,10 @@ class PointCloudObjects : public roadwork::Node {
     c.option_double("max_range_m", d.segment.max_range_m).range(1.0, 500.0).describe(
         "points farther from the sensor (horizontally) are ignored");
     c.option_doubles("z_band_m", {d.segment.min_z_m, d.segment.max_z_m}).describe(
-        "vehicle-frame heights kept before ground removal: min, max (m)");
+        "vehicle-frame z kept before the ground is fitted: min, max (m); widen it on slopes, where the "
+        "ground lies off z = 0");
+    c.option_double("max_height_m", d.segment.max_height_m).range(0.1, 20.0).describe(
+        "returns higher above the fitted ground are left out: tree canopies, signs, gantries");
     c.option_double("voxel_m", d.segment.voxel_m).range(0.0, 2.0).describe("voxel grid leaf (m); 0: no voxel filter");
     c.option_double("ground_threshold_m", d.segment.ground_threshold_m).range(0.0, 2.0).describe(
         "points this close to the fitted ground plane (or below it) are ground");
@@ -66,6 +69,7 @@ class PointCloudObjects : public roadwork::Node {
       return Status::invalid("z_band_m needs min < max (2 numbers)");
     p.segment.min_z_m = z[0];
     p.segment.max_z_m = z[1];
+    p.segment.max_height_m = o.get_double("max_height_m");
     p.segment.max_range_m = o.get_double("max_range_m");
     p.segment.voxel_m = o.get_double("voxel_m");
     p.segment.ground_threshold_m = o.get_double("ground_threshold_m");
@@ -75,6 +79,14 @@ class PointCloudObjects : public roadwork::Node {
     if (p.segment.voxel_m > p.segment.cluster_tolerance_m)
       return Status::invalid("voxel_m (" + std::to_string(p.segment.voxel_m) + ") must not exceed cluster_tolerance_m (" +
                              std::to_string(p.segment.cluster_tolerance_m) + "): neighbouring voxels would never join");
+    if (p.segment.voxel_m > 0) {
+      // PCL's voxel grid indexes its cells with 32-bit ints, and its layout holds one per cell.
+      const double side = 2.0 * p.segment.max_range_m / p.segment.voxel_m;
+      if (side * side > 2.5e8)
+        return Status::invalid("voxel_m " + std::to_string(p.segment.voxel_m) + " over max_range_m " +
+                               std::to_string(p.segment.max_range_m) + " needs " + std::to_string(side * side) +
+                               " grid cells (at most 2.5e8): raise voxel_m or lower max_range_m");
+    }
     p.min_height_m = o.get_double("min_height_m");
     p.contour.bin_deg = o.get_double("contour_bin_deg");
     p.contour.azimuth_step_deg = o.get_double("azimuth_step_deg");

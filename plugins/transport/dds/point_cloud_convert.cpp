@@ -82,11 +82,15 @@ bool from_ros(const sensor_msgs::msg::dds_::PointCloud2_& m, PointCloud* out, Ti
     else if (n == "z") fz = &f;
     else if (n == "intensity" || n == "reflectivity") { if (!fi || n == "intensity") fi = &f; }
     else if (n == "ring" || n == "channel") fr = &f;
-    else if (n == "time" || n == "t" || n == "time_offset" || n == "timestamp") ft = &f;
+    else if (n == "time" || n == "t" || n == "time_offset") ft = &f;  // offsets; "timestamp" is absolute
   }
-  for (const Field* f : {fx, fy, fz})
-    if (!f || (f->datatype() != kFloat32 && f->datatype() != kFloat64)) {
-      *why = "fields x, y and z must be FLOAT32 or FLOAT64";
+  const char* names[] = {"x", "y", "z"};
+  const Field* xyz[] = {fx, fy, fz};
+  for (int k = 0; k < 3; ++k)
+    if (!xyz[k] || (xyz[k]->datatype() != kFloat32 && xyz[k]->datatype() != kFloat64)) {
+      *why = std::string("field ") + names[k] +
+             (xyz[k] ? " has datatype " + std::to_string(static_cast<int>(xyz[k]->datatype())) : std::string(" is missing")) +
+             ": fields x, y and z must be FLOAT32 (7) or FLOAT64 (8)";
       return false;
     }
   out->frame_id = m.header().frame_id().empty() ? "vehicle" : m.header().frame_id();

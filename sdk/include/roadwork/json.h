@@ -35,12 +35,13 @@ inline void to_json(nlohmann::json& j, const Detections& d) {
 inline void to_json(nlohmann::json& j, const LidarObject& o) {
   j = {{"id", o.id},       {"contour", o.contour},           {"reference", o.reference}, {"velocity", o.velocity},
        {"size", o.size},   {"yaw", o.yaw},                   {"classification", o.classification},
-       {"flags", o.flags}, {"age", o.age}};
+       {"flags", o.flags}, {"age", o.age},                {"height", o.height}};
 }
 
 inline void to_json(nlohmann::json& j, const ContourBox& c) {
   j = {{"lidar_id", c.lidar_id}, {"contour_vehicle", c.contour_vehicle}, {"contour_world", c.contour_world},
-       {"distance", c.distance}, {"in_image", c.in_image},              {"box", c.box}};
+       {"distance", c.distance}, {"in_image", c.in_image},              {"box", c.box},
+       {"height", c.height}};
 }
 
 inline void to_json(nlohmann::json& j, const Match& m) {
