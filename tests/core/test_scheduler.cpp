@@ -77,6 +77,32 @@ struct Backwards : Node {
   }
 };
 
+// A source that returns at once and never emits nor finishes: a bug the runtime must catch.
+struct Spinner : Node {
+  static void contract(Contract& c) {
+    c.source();
+    c.output<Scalar>("OUT");
+  }
+  Status process(Context&) override { return Status::ok(); }
+};
+
+// A source that waits in process() for data that comes late (a silent ECU), then finishes.
+struct Waiter : Node {
+  static void contract(Contract& c) {
+    c.source();
+    c.output<Scalar>("OUT");
+  }
+  Status process(Context& ctx) override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (++polls_ == 200) {
+      ctx.emit("OUT", 0, Scalar{1});
+      ctx.finish();
+    }
+    return Status::ok();
+  }
+  int polls_ = 0;
+};
+
 class Scheduler : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -86,6 +112,8 @@ class Scheduler : public ::testing::Test {
     registry.add_in_process(node_type<Slow>("test.slow", kind::kUtility, "slow"));
     registry.add_in_process(node_type<Total>("test.total", kind::kUtility, "total"));
     registry.add_in_process(node_type<Backwards>("test.backwards", kind::kUtility, "backwards"));
+    registry.add_in_process(node_type<Spinner>("test.spinner", kind::kSensor, "spinner"));
+    registry.add_in_process(node_type<Waiter>("test.waiter", kind::kSensor, "waiter"));
     out_dir = rwtest::temp_dir(::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
 
@@ -421,4 +449,19 @@ TEST(LatencyHistogram, QuantilesWithinBucketResolution) {
   EXPECT_NEAR(h.quantile_us(0.5), 500.0, 500.0 * 0.05);
   EXPECT_NEAR(h.quantile_us(0.99), 990.0, 990.0 * 0.05);
   EXPECT_DOUBLE_EQ(h.max_us(), 1000.0);
+}
+
+// The empty-poll guard: a source spinning without output fails, naming it; one that waits in
+// process() for late data is left alone and its packet arrives. (The guard's full window,
+// 100000 polls over more than 10 s, is too long for a test.)
+TEST_F(Scheduler, ASpinningSourceFailsAndAWaitingOneIsLeftAlone) {
+  auto spin = make("nodes:\n  - name: spin\n    type: test.spinner\n    outputs: {OUT: out}\n", {"out"});
+  ASSERT_TRUE(spin->open().is_ok());
+  EXPECT_FALSE(spin->run(Mode::kDeterministic).is_ok());
+  EXPECT_NE(spin->error().to_string().find("emitted nothing in 100000 polls"), std::string::npos)
+      << spin->error().to_string();
+  auto wait = make("nodes:\n  - name: wait\n    type: test.waiter\n    outputs: {OUT: out}\n", {"out"});
+  ASSERT_TRUE(wait->open().is_ok());
+  ASSERT_TRUE(wait->run(Mode::kDeterministic).is_ok()) << wait->error().to_string();
+  EXPECT_EQ(wait->collected("out").size(), 1u);
 }
