@@ -104,13 +104,7 @@ TEST_P(BothVehicles, FindTheSameSitesAndLocalizeThemAlike) {
 
 INSTANTIATE_TEST_SUITE_P(
     Scenarios, BothVehicles,
-    ::testing::Values(
-        std::vector<std::string>{"urban_lane_closure", "left_lane_closure", "urban_panels_barrier_end",
-                                 "long_split_site", "multi_site_drive"},
-        std::vector<std::string>{"excavation_barriers", "sidewalk_excavation", "hidden_far_end",
-                                 "intersection_blockage", "barrier_row_close"},
-        std::vector<std::string>{"motorway_shoulder_closure", "motorway_lane_closure", "bend_both_sides",
-                                 "curve_barrier_closure", "cone_temporary"}));
+    ::testing::ValuesIn(kSuiteGroups));
 
 // The 64-beam preset on one drive: coarser beams, the same site.
 TEST(PointCloudVehicle, The64BeamPresetFindsTheSiteToo) {

@@ -79,13 +79,7 @@ TEST_P(GraphSuiteGroup, EverySiteFoundAndLocalizedWithTheOracleDetector) {
 
 INSTANTIATE_TEST_SUITE_P(
     Scenarios, GraphSuiteGroup,
-    ::testing::Values(
-        std::vector<std::string>{"urban_lane_closure", "left_lane_closure", "urban_panels_barrier_end",
-                                 "long_split_site", "multi_site_drive"},
-        std::vector<std::string>{"excavation_barriers", "sidewalk_excavation", "hidden_far_end",
-                                 "intersection_blockage", "barrier_row_close"},
-        std::vector<std::string>{"motorway_shoulder_closure", "motorway_lane_closure", "bend_both_sides",
-                                 "curve_barrier_closure", "cone_temporary"}));
+    ::testing::ValuesIn(kSuiteGroups));
 
 TEST(GraphSuite, NoRoadworkOnTrapScenarios) {
   for (const char* sc : {"trap_red_white_posts", "trap_orange_bins", "trap_walls_parked_cars"}) {

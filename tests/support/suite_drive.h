@@ -29,6 +29,12 @@ using roadwork::Vec2;
 
 inline const std::string kRoot = ROADWORK_SOURCE_DIR;
 
+// The suite's drives in three groups, so that CTest can run them side by side.
+inline const std::vector<std::vector<std::string>> kSuiteGroups = {
+    {"urban_lane_closure", "left_lane_closure", "urban_panels_barrier_end", "long_split_site", "multi_site_drive"},
+    {"excavation_barriers", "sidewalk_excavation", "hidden_far_end", "intersection_blockage", "barrier_row_close"},
+    {"motorway_shoulder_closure", "motorway_lane_closure", "bend_both_sides", "curve_barrier_closure", "cone_temporary"}};
+
 struct TrueSite {
   std::string name;
   Vec2 start, end, far;

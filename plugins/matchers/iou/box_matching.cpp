@@ -45,6 +45,16 @@ bool too_tall(const Detection& det, const ContourBox& contour, const MatchParams
          contour.height > p.max_height[static_cast<size_t>(det.class_id)];
 }
 
+namespace {
+
+// With width-only IoU, a contour whose ground line lies farther than the tolerance from the box's
+// bottom stands behind (or before) the detected object.
+bool ground_line_ok(const Detection& det, double gap, const MatchParams& p) {
+  return p.iou_kind != IouKind::kWidth || p.bottom_tolerance <= 0 || gap <= p.bottom_tolerance * det.box.height();
+}
+
+}  // namespace
+
 bool is_candidate(const Detection& det, const ContourBox& contour, const MatchParams& p, double* iou) {
   if (!contour.in_image || !det.box.valid()) return false;
   if (too_tall(det, contour, p)) return false;
@@ -53,7 +63,7 @@ bool is_candidate(const Detection& det, const ContourBox& contour, const MatchPa
   if (iou) *iou = v;
   if (!(v > p.iou_threshold)) return false;
   if (p.iou_kind == IouKind::kWidth && p.bottom_tolerance > 0 &&
-      ground_line_gap(contour, 0.5 * (det.box.x0 + det.box.x1), det.box.y1) > p.bottom_tolerance * det.box.height())
+      !ground_line_ok(det, ground_line_gap(contour, 0.5 * (det.box.x0 + det.box.x1), det.box.y1), p))
     return false;
   return size_ok(det, contour, p);
 }
@@ -107,10 +117,8 @@ void group_barrier_boxes(const Detections& dets, const ContourBoxes& contours, c
       const double overlap = std::min(d.box.x1, c.box.x1) - std::max(d.box.x0, c.box.x0);
       if (overlap < p.group_overlap * d.box.width()) continue;
       const double gap = ground_line_gap(c, 0.5 * (d.box.x0 + d.box.x1), d.box.y1);
-      // As for single matches: a contour whose ground line is far from the box's bottom stands
-      // behind the barrier (a facade seen over it from a roof-mounted LiDAR), not under it.
-      if (p.iou_kind == IouKind::kWidth && p.bottom_tolerance > 0 && gap > p.bottom_tolerance * d.box.height())
-        continue;
+      // As for single matches (a facade seen over a row from a roof-mounted LiDAR stands behind it).
+      if (!ground_line_ok(d, gap, p)) continue;
       if (gap < best) { best = gap; home[di] = static_cast<int>(ci); }
     }
   }

@@ -24,4 +24,6 @@ target_link_libraries(roadwork_pointcloud_objects PUBLIC roadwork_pcl_segmentati
 set_target_properties(roadwork_pointcloud_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
-roadwork_add_plugin(roadwork_pointcloud SOURCES pointcloud_nodes.cpp LIBRARIES roadwork_pointcloud_objects)
+# The projector's odometry propagation carries a pose to the scan's time.
+roadwork_add_plugin(roadwork_pointcloud SOURCES pointcloud_nodes.cpp
+                    LIBRARIES roadwork_pointcloud_objects roadwork_projection_core)

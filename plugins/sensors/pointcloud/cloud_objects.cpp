@@ -64,10 +64,7 @@ LidarObjects CloudObjects::process(const PointCloud& cloud, const Pose2& pose, d
     obj.yaw = yaw;
     const Vec2& v = ids[k].velocity;
     obj.velocity = Vec2(c0 * v.x() + s0 * v.y(), -s0 * v.x() + c0 * v.y());
-    // The ECU's classes by size: 1 unknown small, 5 car, 2 unknown big.
-    if (size.x() < 0.6) obj.classification = 1;
-    else if (size.x() >= 3.0 && size.x() <= 6.0 && size.y() >= 1.4 && size.y() <= 2.3) obj.classification = 5;
-    else obj.classification = 2;
+    obj.classification = ecu_class_by_size(size);
     out.objects.push_back(std::move(obj));
   }
   std::sort(out.objects.begin(), out.objects.end(),

@@ -2,10 +2,10 @@
 // and ordered contours, so a car without an ECU feeds the same fusion graph (docs/lidar.md).
 #include <roadwork/plugin.h>
 
-#include <cmath>
 #include <string>
 
 #include "cloud_objects.h"
+#include "pose_history.h"
 
 namespace {
 
@@ -106,12 +106,8 @@ class PointCloudObjects : public roadwork::Node {
       if (const auto* odom = p->get<roadwork::Odometry>()) {
         // Carried to the scan's time on speed and yaw rate: odometry comes at its own rate, and
         // 20 ms at 100 km/h is half a metre of association error.
-        const double dt = roadwork::to_seconds(ctx.timestamp() - p->timestamp());
-        pose = odom->pose;
-        pose.yaw += odom->yaw_rate * dt;
-        const double mid = odom->pose.yaw + 0.5 * odom->yaw_rate * dt;
-        pose.x += odom->speed * dt * std::cos(mid);
-        pose.y += odom->speed * dt * std::sin(mid);
+        pose = roadwork::projection::propagate(odom->pose, odom->speed, odom->yaw_rate,
+                                               roadwork::to_seconds(ctx.timestamp() - p->timestamp()));
       }
     }
     const double dt = scans_ ? roadwork::to_seconds(ctx.timestamp() - last_) : 0.0;

@@ -142,6 +142,14 @@ struct LidarObject {
   double height = 0.0;    // top above the ground (m); 0: not measured (an ECU's object lists)
 };
 
+// The ECU class an object's box size suggests, for sources that classify by size alone (the
+// simulated ECU, point clouds): 1 unknown small under 0.6 m long, 5 car at car size, else 2.
+inline std::uint16_t ecu_class_by_size(const Vec2& size) {
+  if (size.x() < 0.6) return 1;
+  if (size.x() >= 3.0 && size.x() <= 6.0 && size.y() >= 1.4 && size.y() <= 2.3) return 5;
+  return 2;
+}
+
 struct LidarObjects {
   static constexpr const char* kType = "LIDAR_OBJECTS";
   std::string frame_id = "vehicle";

@@ -404,9 +404,7 @@ LidarObjects LuxEcu::scan(std::uint32_t n, const Pose2& pose) {
     Vec2 ccenter, csize;
     double cyaw;
     geometry::min_area_box(cl.points, &ccenter, &csize, &cyaw);
-    if (csize.x() < 0.6) obj.classification = 1;  // unknown small
-    else if (csize.x() >= 3.0 && csize.x() <= 6.0 && csize.y() >= 1.4 && csize.y() <= 2.3) obj.classification = 5;  // car
-    else obj.classification = 2;  // unknown big
+    obj.classification = ecu_class_by_size(csize);
     out.objects.push_back(std::move(obj));
     clean_.push_back(clean);
   }
