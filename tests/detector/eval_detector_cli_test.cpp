@@ -163,5 +163,51 @@ TEST_F(EvalDetectorCli, MalformedTruthRecordIsAnErrorNotACrash) {
   EXPECT_NE(r.output.find("frames.jsonl: a record's fields have the wrong type or shape"), std::string::npos) << r.output;
 }
 
+// A photographed set in another team's labelling, Roboflow layout: data.yaml beside the split
+// folder, its own class ids, images of any size. Cones are graded as traffic_cone, the bicycle
+// dropped from the truth, and the report counts the images with a box of a class the set does
+// not label.
+TEST_F(EvalDetectorCli, AnotherLabellingIsMappedByNameAndItsUngradedClassesAreCounted) {
+  const fs::path set = kDir / "photos";
+  fs::remove_all(set);
+  fs::create_directories(set / "test" / "images");
+  fs::create_directories(set / "test" / "labels");
+  std::ofstream(set / "data.yaml") << "names: [bicycle, road-cone, plant]\ntest: ../test/images\n";
+  const fs::path photo = fs::path(ROADWORK_SOURCE_DIR) / "tests" / "detector" / "data" / "real_cone.jpg";
+  fs::copy_file(photo, set / "test" / "images" / "a.jpg");
+  fs::copy_file(photo, set / "test" / "images" / "b.jpg");
+  std::ofstream(set / "test" / "labels" / "a.txt") << "1 0.5 0.5 0.2 0.3\n0 0.2 0.8 0.1 0.1\n";
+  std::ofstream(set / "test" / "labels" / "b.txt") << "2 0.5 0.5 0.2 0.3\n";
+  const fs::path out = kDir / "photos_report";
+  const rwtest::CommandRun r = run("eval-detector --data " + (set / "test").string() + "/ --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 road-cone -> traffic_cone"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0 bicycle -> (not ours)"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(out / "eval_detector.json"));
+  EXPECT_EQ(j["truths"]["traffic_cone"].get<long>(), 1);
+  EXPECT_EQ(j["truths"]["barrier"].get<long>(), 0);
+  const auto& c = j["at_class_thresholds"]["classes"]["traffic_cone"];
+  EXPECT_EQ(c["tp"].get<long>() + c["fn"].get<long>(), 1);
+  const auto& o = j["classes_the_sets_do_not_label"];
+  EXPECT_EQ(o["images"].get<long>(), 2);
+  EXPECT_EQ(o["labelled_other_things_dropped"].get<long>(), 2);
+  long boxes = 0;
+  for (const char* k : {"barrier", "panel_pass_left", "panel_pass_right"}) boxes += o["boxes"][k].get<long>();
+  EXPECT_EQ(o["boxes"]["traffic_cone"].get<long>(), 0) << "the set grades cones";
+  EXPECT_LE(o["images_with_such_a_box"].get<long>(), std::min<long>(2, boxes));
+  EXPECT_NEAR(o["share_without_such_a_box"].get<double>(), 1.0 - o["images_with_such_a_box"].get<double>() / 2, 1e-9);
+
+  // A class id the data.yaml does not name is bad input, with the file and line.
+  std::ofstream(set / "test" / "labels" / "b.txt") << "2 0.5 0.5 0.2 0.3\n7 0.5 0.5 0.2 0.3\n";
+  const rwtest::CommandRun bad = run("eval-detector --data " + (set / "test").string() + " --out " + (kDir / "bad").string());
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("b.txt:2: class id 7 is not one of the names in"), std::string::npos) << bad.output;
+  // Without a data.yaml, ids are the model's own.
+  fs::remove(set / "data.yaml");
+  const rwtest::CommandRun bare = run("eval-detector --data " + (set / "test").string() + " --out " + (kDir / "bad").string());
+  EXPECT_EQ(bare.code, 2) << bare.output;
+  EXPECT_NE(bare.output.find("needs a data.yaml naming them"), std::string::npos) << bare.output;
+}
+
 }  // namespace
 }  // namespace roadwork::test

@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include <roadwork/parse.h>
 #include <roadwork/testing.h>
 
+#include "dataset_classes.h"
 #include "detector_metrics.h"
 
 namespace fs = std::filesystem;
@@ -36,7 +38,11 @@ const char* const kUsage =
     "\n"
     "  --data DIR   a rendered set: DIR/images/*.jpg, DIR/labels/*.txt (YOLO), DIR/frames.jsonl\n"
     "               (truth of every object: roadwork objects that are not labelled, e.g. beyond\n"
-    "               50 m, are ignored rather than counted as false positives)\n"
+    "               50 m, are ignored rather than counted as false positives); or any YOLO-format\n"
+    "               split of images of any size with a data.yaml in DIR or beside it: its classes\n"
+    "               are mapped onto the model's by name (\"road-cone\" is traffic_cone), boxes of\n"
+    "               other things are dropped from the truth, and the report counts the images\n"
+    "               with a box of a class the set does not label\n"
     "  --type TYPE  detector node type (default detector.yolo_opencv; detector.yolo_torch, ...)\n"
     "  --model FILE the node's `model` option (default models/roadwork_yolo.onnx)\n"
     "  --set K=V    any node option; threshold_* set the class thresholds of the report (the\n"
@@ -58,19 +64,36 @@ struct Frame {
   std::string image;
   std::string sky;  // the drive's sky from frames.jsonl; empty where the set does not say
   evaldet::GroundTruth truth;
+  const evaldet::ClassMap* classes = nullptr;  // its set's
+  long other_things = 0;                       // labelled boxes of classes that are none of the model's
 };
 
-bool read_labels(const std::string& path, int w, int h, evaldet::GroundTruth* gt) {
+// Reads one YOLO label file through the set's class map. Returns false with *err on a class id
+// the set does not name.
+bool read_labels(const std::string& path, int w, int h, const evaldet::ClassMap& classes, evaldet::GroundTruth* gt,
+                 long* other_things, std::string* err) {
   std::ifstream f(path);
   if (!f) return true;  // a frame without a label file is a background frame
   std::string line;
+  int line_no = 0;
   while (std::getline(f, line)) {
+    ++line_no;
     std::istringstream ss(line);
     int c;
     double cx, cy, bw, bh;
     if (!(ss >> c >> cx >> cy >> bw >> bh)) continue;
-    if (c < 0 || c >= kNumClasses) return false;
-    gt->objects.emplace_back(c, Box{(cx - bw / 2) * w, (cy - bh / 2) * h, (cx + bw / 2) * w, (cy + bh / 2) * h});
+    if (!classes.names.count(c)) {
+      *err = path + ":" + std::to_string(line_no) + ": class id " + std::to_string(c) + " is not one of " +
+             (classes.source.empty() ? std::string("the model's 0..3 (a set with other ids needs a data.yaml naming them)")
+                                     : "the names in " + classes.source);
+      return false;
+    }
+    const auto it = classes.to_model.find(c);
+    if (it == classes.to_model.end()) {
+      if (other_things) ++*other_things;
+      continue;
+    }
+    gt->objects.emplace_back(it->second, Box{(cx - bw / 2) * w, (cy - bh / 2) * h, (cx + bw / 2) * w, (cy + bh / 2) * h});
   }
   return true;
 }
@@ -94,7 +117,8 @@ void add_truth(const nlohmann::json& truth, double sx, double sy, evaldet::Groun
   }
 }
 
-bool load_set_records(const std::string& dir, std::vector<Frame>* frames, std::string* err) {
+bool load_set_records(const std::string& dir, const evaldet::ClassMap& classes, std::vector<Frame>* frames,
+                      std::string* err) {
   const fs::path root(dir);
   if (!fs::is_directory(root / "images")) {
     *err = dir + ": no images/ folder (expected a roadwork-sim render-dataset output)";
@@ -141,16 +165,15 @@ bool load_set_records(const std::string& dir, std::vector<Frame>* frames, std::s
       w = full.cols;
       h = full.rows;
     }
-    if (!read_labels((root / "labels" / (f.name + ".txt")).string(), w, h, &f.truth)) {
-      *err = (root / "labels" / (f.name + ".txt")).string() + ": class id outside 0..3";
+    f.classes = &classes;
+    if (!read_labels((root / "labels" / (f.name + ".txt")).string(), w, h, classes, &f.truth, &f.other_things, err))
       return false;
-    }
     if (rec != records.end() && rec->second.contains("truth")) {
       const double tw = rec->second.value("truth_image_width", w), th = rec->second.value("truth_image_height", h);
       add_truth(rec->second["truth"], w / tw, h / th, &f.truth);
     } else if (std::ifstream ig(root / "ignore" / (f.name + ".txt")); ig) {
       evaldet::GroundTruth tmp;
-      read_labels((root / "ignore" / (f.name + ".txt")).string(), w, h, &tmp);
+      if (!read_labels((root / "ignore" / (f.name + ".txt")).string(), w, h, classes, &tmp, nullptr, err)) return false;
       for (const auto& [c, b] : tmp.objects) f.truth.ignore.push_back(b);
     }
     frames->push_back(std::move(f));
@@ -164,9 +187,9 @@ bool load_set_records(const std::string& dir, std::vector<Frame>* frames, std::s
 
 // A frames.jsonl record with fields of the wrong type (a string width, a box of three numbers)
 // is bad input like any other: a message, not an uncaught exception.
-bool load_set(const std::string& dir, std::vector<Frame>* frames, std::string* err) {
+bool load_set(const std::string& dir, const evaldet::ClassMap& classes, std::vector<Frame>* frames, std::string* err) {
   try {
-    return load_set_records(dir, frames, err);
+    return load_set_records(dir, classes, frames, err);
   } catch (const nlohmann::json::exception& e) {
     *err = (fs::path(dir) / "frames.jsonl").string() + ": a record's fields have the wrong type or shape (" + e.what() + ")";
     return false;
@@ -424,9 +447,12 @@ int main(int argc, char** argv) {
   }
 
   std::vector<Frame> frames;
+  // One map per set, kept alive here: frames point at theirs.
+  std::vector<std::unique_ptr<evaldet::ClassMap>> class_maps;
   for (const auto& d : data) {
     std::string err;
-    if (!load_set(d, &frames, &err)) {
+    class_maps.push_back(std::make_unique<evaldet::ClassMap>());
+    if (!evaldet::class_map_for_set(d, class_maps.back().get(), &err) || !load_set(d, *class_maps.back(), &frames, &err)) {
       std::cerr << "eval-detector: " << err << "\n";
       return 2;
     }
@@ -465,6 +491,10 @@ int main(int argc, char** argv) {
   std::array<long, kNumClasses> truths{};
   double infer_s = 0.0;
   long background = 0;
+  // Sets that cannot grade every model class (a cone set grades no panel): the images where a box
+  // above its class threshold has a class the set does not label, and the labelled other things.
+  long gradable_images = 0, images_with_other_class = 0, other_things = 0;
+  std::array<long, kNumClasses> other_class_boxes{};
   std::size_t consumed = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const cv::Mat img = cv::imread(frames[i].image, cv::IMREAD_COLOR);
@@ -495,6 +525,18 @@ int main(int argc, char** argv) {
     const auto kept = evaldet::above(det->items, thr);
     evaldet::accumulate(kept, gt, iou, &at_thr, &matched);
     bands.add(gt, matched);
+    const auto& labelled = frames[i].classes->labelled;
+    if (std::count(labelled.begin(), labelled.end(), true) < kNumClasses) {
+      ++gradable_images;
+      other_things += frames[i].other_things;
+      bool any = false;
+      for (const auto& d : kept)
+        if (!labelled[static_cast<std::size_t>(d.class_id)]) {
+          ++other_class_boxes[static_cast<std::size_t>(d.class_id)];
+          any = true;
+        }
+      images_with_other_class += any;
+    }
     if (!frames[i].sky.empty()) {
       auto& [n, m] = by_sky[frames[i].sky];
       ++n;
@@ -512,12 +554,31 @@ int main(int argc, char** argv) {
   os << "roadwork eval-detector: " << type << " " << options["model"] << "\n"
      << "  " << frames.size() << " frames (" << background << " background), IoU match " << iou << ", truths: ";
   for (int c = 0; c < kNumClasses; ++c) os << (c ? ", " : "") << class_name(c) << " " << truths[c];
+  for (const auto& cm : class_maps) {
+    if (cm->source.empty()) continue;
+    os << "\n  classes of " << cm->source << ": ";
+    bool first = true;
+    for (const auto& [id, name] : cm->names) {
+      const auto it = cm->to_model.find(id);
+      os << (first ? "" : ", ") << id << " " << name << " -> " << (it == cm->to_model.end() ? "(not ours)" : class_name(it->second));
+      first = false;
+    }
+  }
   os << "\n  mean time per frame " << fmt(1000.0 * infer_s / std::max<std::size_t>(1, frames.size()), 1)
      << " ms (preprocessing + inference + decode)\n";
   print_report("at the class thresholds (barrier " + fmt(thr[0], 2) + ", cone " + fmt(thr[1], 2) + ", pass_left " +
                    fmt(thr[2], 2) + ", pass_right " + fmt(thr[3], 2) + ")",
                at_thr, os);
   print_report("at confidence 0.001", at_min, os);
+  if (gradable_images > 0) {
+    os << "\nimages whose set does not label some of the model's classes: " << gradable_images << " (" << other_things
+       << " labelled boxes of other things, not the model's classes, dropped from the truth)\n"
+       << "  images with a box of a class the set does not label, at the class thresholds: " << images_with_other_class
+       << " (" << fmt(static_cast<double>(images_with_other_class) / gradable_images) << "); without one: "
+       << fmt(1.0 - static_cast<double>(images_with_other_class) / gradable_images) << "\n  those boxes by class: ";
+    for (int c = 0; c < kNumClasses; ++c) os << (c ? ", " : "") << class_name(c) << " " << other_class_boxes[c];
+    os << "\n";
+  }
   if (!by_sky.empty()) print_by_sky(by_sky, os);
   long with_distance = 0;
   for (const auto& row : bands.truths)
@@ -556,6 +617,21 @@ int main(int argc, char** argv) {
   j["mean_ms_per_frame"] = 1000.0 * infer_s / std::max<std::size_t>(1, frames.size());
   for (int c = 0; c < kNumClasses; ++c) j["truths"][class_name(c)] = truths[c];
   j["at_class_thresholds"] = report_json(at_thr, thr);
+  if (gradable_images > 0) {
+    auto& o = j["classes_the_sets_do_not_label"];
+    o["images"] = gradable_images;
+    o["images_with_such_a_box"] = images_with_other_class;
+    o["share_without_such_a_box"] = 1.0 - static_cast<double>(images_with_other_class) / gradable_images;
+    o["labelled_other_things_dropped"] = other_things;
+    for (int c = 0; c < kNumClasses; ++c) o["boxes"][class_name(c)] = other_class_boxes[c];
+  }
+  for (const auto& cm : class_maps)
+    if (!cm->source.empty())
+      for (const auto& [id, name] : cm->names) {
+        const auto it = cm->to_model.find(id);
+        j["class_maps"][cm->source][std::to_string(id)] = {{"name", name},
+                                                          {"model_class", it == cm->to_model.end() ? nlohmann::json(nullptr) : nlohmann::json(class_name(it->second))}};
+      }
   j["at_0.001"] = report_json(at_min, {0.001f, 0.001f, 0.001f, 0.001f});
   if (with_distance > 0) j["recall_by_distance"] = bands_json(bands);
   for (const auto& [sky, entry] : by_sky) {
