@@ -42,6 +42,11 @@ if(EXISTS /usr/bin/python3)
     COMMAND /usr/bin/python3 -m unittest -v ${CMAKE_CURRENT_SOURCE_DIR}/python/test_detector_tools.py)
   set_tests_properties(detector_python_tools PROPERTIES LABELS detector TIMEOUT 300
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # The real-photograph mix of the training: class names, evaluation splits refused, composites.
+  add_test(NAME detector_photo_mix
+    COMMAND /usr/bin/python3 -m unittest -v ${CMAKE_CURRENT_SOURCE_DIR}/python/test_photo_mix.py)
+  set_tests_properties(detector_photo_mix PROPERTIES LABELS detector TIMEOUT 120
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   # Bring your own YOLO: YOLOv8/YOLO11 exports converted and checked against torch (YOLO11m included).
   add_test(NAME detector_byo_yolo
     COMMAND /usr/bin/python3 -m unittest -v ${CMAKE_CURRENT_SOURCE_DIR}/python/test_byo_yolo.py)

@@ -13,6 +13,10 @@ number of optimizer steps (a busy machine makes the run slower, never shorter).
 2. trains the small YOLO-style network (rwdet/model.py) with task-aligned assignment, CIoU + DFL
    loss, "don't care" regions on unlabelled roadwork objects, AdamW, cosine schedule over
    --steps and an EMA of the weights; <work>/resume.pt every 500 steps (--resume continues);
+   with --photos, a --photo-share of every batch comes from real photographs in YOLO format
+   (classes mapped by name, rwdet/photos.py), half of them with rendered barriers and panels
+   pasted in (rwdet/composite.py), and every window goes through the photometric domain
+   randomisation (rwdet/photometric.py); --init starts from earlier weights (fine-tuning);
    with --mine-at F, after that fraction of the steps the boxes the EMA weights draw on nothing
    across the training set become hard negatives, and a quarter of each later batch is windows
    centred on them (off by default: it did not pay on these renders, models/README.md);
@@ -47,11 +51,14 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from rwdet.calibrate import calibrate  # noqa: E402
+from rwdet.composite import SpriteBank  # noqa: E402
 from rwdet.data import DISTRACTOR, HARD, IGNORE, Augmenter, Dataset  # noqa: E402
-from rwdet.export import export_all, save_checkpoint  # noqa: E402
+from rwdet.export import export_all, load_checkpoint, save_checkpoint  # noqa: E402
 from rwdet.layouts import write_layouts  # noqa: E402
 from rwdet.loss import DetectionLoss  # noqa: E402
 from rwdet.model import ACT, ACTIVATIONS, CLASS_NAMES, LEVEL_SETS, RoadworkYolo, count_parameters  # noqa: E402
+from rwdet.photometric import Photometric  # noqa: E402
+from rwdet.photos import held_out  # noqa: E402
 from rwdet.predict import FALSE, HIT, frames, match, mine_false_positives, predict, to_tensor  # noqa: E402
 from rwdet.render import RenderQueue  # noqa: E402
 
@@ -252,7 +259,7 @@ class EMA:
                 v.copy_(msd[k])
 
 
-def crop(img, lab, size, rng, object_bias=0.7, distractor_share=0.25, hard=False):
+def crop(img, lab, size, rng, object_bias=0.7, distractor_share=0.25, hard=False, whole_only=False):
     """A size=(w, h) window of the network-input-sized image, centred on something most of the
     time: objects keep their pixel scale while a step costs a fraction of a full frame. The
     centre is a random labelled object or, distractor_share of the time (always in a background
@@ -293,21 +300,44 @@ def crop(img, lab, size, rng, object_bias=0.7, distractor_share=0.25, hard=False
         lab[:, [2, 4]] = (lab[:, [2, 4]] - y0).clip(0, ch)
         kept = (lab[:, 3] - lab[:, 1]) * (lab[:, 4] - lab[:, 2])
         real = (kept > 0.4 * area) & (lab[:, 3] - lab[:, 1] >= 1.5) & (lab[:, 4] - lab[:, 2] >= 2.5)
+        if whole_only:
+            # A photographed object cut by the window is one the evaluation never shows cut: don't
+            # care rather than a lesson that a part of a cone is a cone.
+            cut = (lab[:, 0] >= 0) & (kept > 0) & (kept < 0.9 * area)
+            lab[cut, 0] = IGNORE
+            real &= ~cut
         lab = lab[real | ((lab[:, 0] < 0) & (kept > 0))]
     return out, lab
 
 
-def make_batch(ds, idx, aug, crop_size=None, rng=None, hard=0):
+class Mix:
+    """What training windows of real photographs get besides the renders' augmentation: their own
+    geometric augmentation (a wider scale range: photographed cones are up to 300 px tall at the
+    input, a window 192), rendered sprites pasted on a share of them (rwdet/composite.py), and
+    the photometric stage for every window (rwdet/photometric.py)."""
+
+    def __init__(self, photo_aug=None, sprites=None, composite_share=0.0, photometric=None):
+        self.photo_aug, self.sprites, self.composite_share, self.photometric = (
+            photo_aug, sprites, composite_share, photometric)
+
+
+def make_batch(ds, idx, aug, crop_size=None, rng=None, hard=0, mix=None):
     """Images [B, 3, H, W] in 0..1 (RGB) and per-image targets with ignore rows (class -1). The
     first `hard` images get windows centred on their hard negatives."""
     imgs, targets = [], []
     for k, j in enumerate(idx):
         img, lab = (ds.images[j], ds.targets(j, distractors=bool(crop_size)))
+        photo = ds.photo[j] if mix else None
+        if photo is not None and mix.sprites and len(mix.sprites) and rng.random() < mix.composite_share:
+            img = img.copy()
+            lab = mix.sprites.paste(img, lab, rng, int(rng.integers(1, 4)), photo)
         if aug:
-            img, lab = aug(img, lab)
+            img, lab = (mix.photo_aug if photo is not None and mix.photo_aug else aug)(img, lab)
         if crop_size:
-            img, lab = crop(img, lab, crop_size, rng, hard=k < hard)
+            img, lab = crop(img, lab, crop_size, rng, hard=k < hard, whole_only=photo is not None)
             lab = lab[lab[:, 0] >= IGNORE]  # distractors and hard negatives: background for the loss
+        if mix and mix.photometric:
+            img = mix.photometric(img)
         imgs.append(img)
         targets.append(torch.from_numpy(np.ascontiguousarray(lab)))
     return to_tensor(imgs), targets
@@ -445,6 +475,26 @@ def main():
                     help="the parked-car layouts' rows alternate red and white cars (rwdet/layouts.py): the edge "
                          "between the two bodies 40-50 m ahead looks like a barrier's stripes (measured with "
                          "--strides 4,8,16 in models/README.md: fewer parked cars confirmed, worse frames)")
+    ap.add_argument("--photos", nargs="*", default=[],
+                    help="YOLO-format folders of real photographs to mix in (a split folder with images/ and "
+                         "labels/, its data.yaml in it or beside it: classes mapped onto the model's by name, "
+                         "rwdet/photos.py); a folder the data.yaml names as val or test is refused")
+    ap.add_argument("--photo-share", type=float, default=0.25,
+                    help="share of each batch drawn from --photos (the rest from the renders)")
+    ap.add_argument("--photo-scale", default="0.35,1.2",
+                    help="scale range of the photographs' augmentation (renders: 0.75,1.5)")
+    ap.add_argument("--composite-share", type=float, default=0.5,
+                    help="share of the photograph windows that get 1-3 rendered barriers or panels pasted in "
+                         "(rwdet/composite.py; needs renders with masks/: render-dataset --masks)")
+    ap.add_argument("--photometric", type=float, default=1.0,
+                    help="strength of the photometric randomisation of every window (rwdet/photometric.py; 0: off)")
+    ap.add_argument("--photo-calibration-share", type=float, default=0.1,
+                    help="share of the --photos photographs (whole groups: a photograph and its augmented copies) "
+                         "held out of the training for the score calibration, beside the calibration renders")
+    ap.add_argument("--init", help="start from these weights (a final.pt or last.pt of an earlier run) instead of "
+                                   "from scratch: the fine-tuning path")
+    ap.add_argument("--ultralytics-style", action="store_true",
+                    help="also export <stem>_ultralytics.onnx (the Ultralytics head graph, the fourth form)")
     add_calibration_args(ap)
     ap.add_argument("--no-calibration", action="store_true", help="skip the score calibration (rwdet/calibrate.py)")
     ap.add_argument("--val-render-args", default="--speeds 50 --every 7 --seed 23 --size full --background-fraction 0.6",
@@ -522,11 +572,35 @@ def main():
     train = Dataset(train_dirs, in_w, in_h, log)
     if a.limit:
         train.keep(a.limit)
+    n_renders = len(train)
+    share = a.photo_calibration_share if calib_dirs else 0.0
+    photo_idx = train.add_photos(a.photos, log, keep=lambda g: not held_out(g, share)) if a.photos else []
+    calib_photos = None
+    if a.photos and share > 0:
+        calib_photos = Dataset([], in_w, in_h, log)
+        calib_photos.add_photos(a.photos, log, keep=lambda g: held_out(g, share))
+        if len(calib_photos):
+            calib_dirs = calib_dirs + [calib_photos]
+    if a.photos and not photo_idx:
+        raise SystemExit(f"--photos {' '.join(a.photos)}: no photographs")
+    mix = None
+    if photo_idx or a.photometric > 0:
+        lo, hi = (float(v) for v in a.photo_scale.split(","))
+        sprites = SpriteBank(train_dirs, in_w, in_h, seed=a.seed, log=log) if photo_idx and a.composite_share > 0 else None
+        mix = Mix(Augmenter(rng, scale=(lo, hi)) if photo_idx else None, sprites, a.composite_share,
+                  Photometric(rng, a.photometric) if a.photometric > 0 else None)
     val = Dataset(val_dirs, in_w, in_h, log) if val_dirs else None
     nc = len(CLASS_NAMES)
     tp, cp = phase("load", tp, cp, timings)
 
-    model = RoadworkYolo(nc=nc, strides=a.strides, act=a.act)
+    if a.init:
+        model, ck = load_checkpoint(a.init)
+        if tuple(ck["names"]) != tuple(CLASS_NAMES):
+            raise SystemExit(f"--init {a.init}: its classes {ck['names']} are not {list(CLASS_NAMES)}")
+        model.train()
+        log(f"weights from {a.init}")
+    else:
+        model = RoadworkYolo(nc=nc, strides=a.strides, act=a.act)
     log(f"model: {count_parameters(model)} parameters, strides {model.strides}, {model.act}, input {in_w}x{in_h}")
     ema = EMA(model)
     decay, no_decay = [], []
@@ -537,7 +611,9 @@ def main():
     loss_fn = DetectionLoss(nc, model.strides)
     crop_size = tuple(int(v) for v in a.crop.split(",")) if a.crop else None
     aug = Augmenter(rng)
-    sampler = Sampler(len(train), rng)
+    sampler = Sampler(n_renders, rng)
+    photo_sampler = Sampler(len(photo_idx), rng) if photo_idx else None
+    n_photo = min(a.batch - 1, round(a.batch * a.photo_share)) if photo_idx else 0
     total = a.steps
     warmup = min(300, total // 10)
     step = 0
@@ -555,6 +631,8 @@ def main():
         opt.load_state_dict(st["opt"])
         rng.bit_generator.state = st["rng"]
         sampler.load(st["sampler"])
+        if photo_sampler and st.get("photo_sampler"):
+            photo_sampler.load(st["photo_sampler"])
         step, history = st["step"], st["history"]
         if st.get("hard") is not None:
             train.hard = [np.asarray(h, np.float32).reshape(-1, 4) for h in st["hard"]]
@@ -568,8 +646,10 @@ def main():
             model.train()
         n_hard = min(a.batch, round(a.batch * a.hard_share)) if hard_frames else 0
         idx = [hard_frames[int(i)] for i in rng.integers(len(hard_frames), size=n_hard)] if n_hard else []
-        idx += sampler.take(a.batch - n_hard)
-        x, targets = make_batch(train, idx, aug, crop_size, rng, hard=n_hard)
+        idx += sampler.take(a.batch - n_hard - n_photo)
+        if n_photo:
+            idx += [photo_idx[i] for i in photo_sampler.take(n_photo)]
+        x, targets = make_batch(train, idx, aug, crop_size, rng, hard=n_hard, mix=mix)
         lr = a.lr * (step / warmup if step < warmup else 0.01 + 0.99 * 0.5 * (1 + math.cos(math.pi * (step - warmup) / max(1, total - warmup))))
         for g in opt.param_groups:
             g["lr"] = lr
@@ -597,6 +677,7 @@ def main():
         if step % 500 == 0 or step == total:
             torch.save({"model": model.state_dict(), "ema": ema.model.state_dict(), "ema_updates": ema.updates,
                         "opt": opt.state_dict(), "rng": rng.bit_generator.state, "sampler": sampler.state(),
+                        "photo_sampler": photo_sampler.state() if photo_sampler else None,
                         "step": step, "history": history, "hard": train.hard if mined else None, "act": a.act},
                        resume_path + ".tmp")
             os.replace(resume_path + ".tmp", resume_path)
@@ -607,7 +688,7 @@ def main():
     calibration = None
     if calib_dirs:
         _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES, **fit_options(a))
-    written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES)
+    written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES, ultralytics_style=a.ultralytics_style)
     if val is not None:
         history.append({"final_val": quick_eval(ema.model, val, nc)})
         log("final val: " + ", ".join(f"{k} P {v['precision']:.3f} R {v['recall']:.3f}" for k, v in history[-1]["final_val"].items()))
@@ -615,7 +696,8 @@ def main():
     summary = {"seed": a.seed, "steps": step, "batch": a.batch, "crop": a.crop, "lr": a.lr,
                "hard_negatives": {"step": mine_step, "boxes": sum(len(h) for h in train.hard), "images": len(hard_frames)},
                "parameters": count_parameters(model), "train_dirs": train_dirs, "val_dirs": val_dirs,
-               "train_images": len(train), "passes": sampler.passes, "minutes": (time.time() - t0) / 60,
+               "train_images": len(train), "photos": len(photo_idx), "passes": sampler.passes,
+               "photo_passes": photo_sampler.passes if photo_sampler else 0, "minutes": (time.time() - t0) / 60,
                "cpu_minutes": (time.process_time() - c0) / 60, "timings": timings, "omp_wait": OMP_WAIT,
                "history": history, "calibration": calibration, "files": written, "args": vars(a)}
     with open(os.path.join(a.work, "training_summary.json"), "w") as f:

@@ -30,11 +30,12 @@ from .predict import HIT, IGNORED, frames, match, predict
 @torch.no_grad()
 def collect(model, roots, min_score=0.05, iou=MATCH_IOU, input_wh=(640, 352), every=1):
     """(logit, is_true_positive, class) of every box the model reports above min_score after NMS;
-    boxes on unlabelled roadwork objects are left out."""
+    boxes on unlabelled roadwork objects are left out. roots: render folders, or Dataset objects
+    already loaded (the photographs held out of the training)."""
     model.eval()
     logits, hits, classes = [], [], []
     for root in roots:
-        ds = Dataset([root], *input_wh, log=lambda *_: None, every=every)
+        ds = root if isinstance(root, Dataset) else Dataset([root], *input_wh, log=lambda *_: None, every=every)
         for idx, images in frames(ds, batch=1):  # one frame at a time: the fit does not move with the batch size
             for j, (boxes, cls, score) in zip(idx, predict(model, images, min_score)):
                 status, _ = match(boxes, cls, ds.labels[j], ds.ignores[j], iou)

@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 
 from .boxes import box_iou
+from .model import CLASS_NAMES
 
 PAD_VALUE = 114
 # Mirroring an image mirrors a panel's stripe slant: pass-left becomes pass-right.
@@ -147,6 +148,9 @@ class Dataset:
         self.input_w, self.input_h = input_w, input_h
         self.images, self.labels, self.ignores, self.distractors, self.names = [], [], [], [], []
         self.hard = []  # hard negatives per image, [k, 4] input pixels: set by the training's mining
+        # Per image: the photograph's area inside the letterbox for real photographs (add_photos),
+        # None for renders.
+        self.photo = []
         with ThreadPoolExecutor(max(1, workers or load_workers())) as pool:
             for root in roots:
                 index = read_truth_index(root)
@@ -158,6 +162,7 @@ class Dataset:
                     self.ignores.append(ign)
                     self.distractors.append(dis)
                     self.hard.append(np.zeros((0, 4), np.float32))
+                    self.photo.append(None)
                     self.names.append(img_path)
         n_bg = sum(1 for l in self.labels if len(l) == 0)
         log(f"dataset: {len(self.images)} images from {roots}, {n_bg} background "
@@ -168,10 +173,43 @@ class Dataset:
     def __len__(self):
         return len(self.images)
 
+    def add_photos(self, folders, log=print, workers=None, keep=None):
+        """Appends the real photographs of YOLO split folders (rwdet/photos.py: classes mapped by
+        name, other things as distractors, unlabelled cone-coloured blobs as don't-care regions,
+        stock-agency photos left out), those whose photo group keep(group) accepts where given;
+        returns the indices of the added images."""
+        from .photos import check_not_evaluation_split, class_map, list_photos, load_photo, photo_group
+        start = len(self.images)
+        with ThreadPoolExecutor(max(1, workers or load_workers())) as pool:
+            for folder in folders:
+                check_not_evaluation_split(folder)
+                ids, names, source = class_map(folder)
+                files, left_out = list_photos(folder)
+                if keep is not None:
+                    files = [f for f in files if keep(photo_group(f[0]))]
+                loaded = pool.map(lambda f, ids=ids: load_photo(f[0], f[1], ids, self.input_w, self.input_h), files)
+                n0, n_lab, n_ign, n_dis = len(self.images), 0, 0, 0
+                for (img_path, _), (lb, lab, ign, dis, content) in zip(files, loaded):
+                    self.images.append(lb)
+                    self.labels.append(lab)
+                    self.ignores.append(ign)
+                    self.distractors.append(dis)
+                    self.hard.append(np.zeros((0, 4), np.float32))
+                    self.photo.append(content)
+                    self.names.append(img_path)
+                    n_lab, n_ign, n_dis = n_lab + len(lab), n_ign + len(ign), n_dis + len(dis)
+                mapped = ", ".join(f"{names[k]} -> {CLASS_NAMES[v] if v is not None else 'background'}"
+                                   for k, v in sorted(ids.items()))
+                log(f"photos: {len(self.images) - n0} from {folder} ({left_out} stock-agency photos left out; "
+                    f"{source or 'no data.yaml: the model ids'}: {mapped}), {n_lab} objects, "
+                    f"{n_ign} don't-care cone-coloured regions, {n_dis} other things as distractors")
+        return list(range(start, len(self.images)))
+
     def keep(self, n):
         """Only the first n images (smoke runs)."""
-        self.images, self.labels, self.ignores, self.distractors, self.hard, self.names = (
-            self.images[:n], self.labels[:n], self.ignores[:n], self.distractors[:n], self.hard[:n], self.names[:n])
+        self.images, self.labels, self.ignores, self.distractors, self.hard, self.photo, self.names = (
+            self.images[:n], self.labels[:n], self.ignores[:n], self.distractors[:n], self.hard[:n], self.photo[:n],
+            self.names[:n])
 
     def targets(self, j, distractors=False):
         """Labels with the ignore boxes appended as class -1 rows (and with distractors, the
