@@ -35,10 +35,20 @@ struct FrameTask {
   double t = 0.0;
   std::vector<std::string> label_lines;
   nlohmann::json truth;
+  std::vector<std::uint32_t> mask_ids;  // roadwork objects in the truth: what the mask may show
   std::string name;
 };
 
 std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+constexpr std::uint32_t kMaxMaskId = 65535;
+
+nlohmann::json rgb_json(const Rgb& c) { return nlohmann::json::array({c.r, c.g, c.b}); }
+
+nlohmann::json appearance_json(const DeviceAppearance& a) {
+  return {{"red", rgb_json(a.red)},         {"white", rgb_json(a.white)}, {"orange", rgb_json(a.orange)},
+          {"stripe_scale", a.stripe_scale}, {"wear", a.wear},             {"retro_gain", a.retro_gain}};
+}
 
 // Share of an object's projected extent that lies inside the camera's view. The renderer's
 // visible fraction is measured on its canvas only, so an element mostly beyond the image border
@@ -103,11 +113,39 @@ class ViewShare {
 
 }  // namespace
 
+bool roadwork_id_mask(const World& world, const cv::Mat& ids, const std::vector<std::uint32_t>& truth_ids, cv::Mat* mask,
+                      std::string* error) {
+  CV_Assert(ids.type() == CV_32SC1);
+  // Object index + 1 -> mask value.
+  std::vector<std::uint16_t> lut(world.objects.size() + 1, 0);
+  for (size_t i = 0; i < world.objects.size(); ++i) {
+    const WorldObject& o = world.objects[i];
+    if (o.class_id < 0 || std::find(truth_ids.begin(), truth_ids.end(), o.id) == truth_ids.end()) continue;
+    if (o.id > kMaxMaskId) {
+      *error = "mask: object id " + std::to_string(o.id) + " (" + object_kind_name(o.kind) + ") exceeds " +
+               std::to_string(kMaxMaskId) + ", the largest id a 16-bit mask holds";
+      return false;
+    }
+    lut[i + 1] = static_cast<std::uint16_t>(o.id);
+  }
+  mask->create(ids.size(), CV_16UC1);
+  for (int y = 0; y < ids.rows; ++y) {
+    const int* in = ids.ptr<int>(y);
+    auto* out = mask->ptr<std::uint16_t>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      const int v = in[x];
+      out[x] = v > 0 && static_cast<size_t>(v) < lut.size() ? lut[static_cast<size_t>(v)] : 0;
+    }
+  }
+  return true;
+}
+
 bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string* error, std::ostream& log) {
   *stats = DatasetStats{};
   std::error_code ec;
   fs::create_directories(fs::path(opt.out_dir) / "images", ec);
   fs::create_directories(fs::path(opt.out_dir) / "labels", ec);
+  if (!ec && opt.masks) fs::create_directories(fs::path(opt.out_dir) / "masks", ec);
   if (ec) {
     *error = "cannot create " + opt.out_dir + ": " + ec.message();
     return false;
@@ -126,14 +164,27 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
       bo.variation = opt.variation;
       bo.variation_seed = variation;
       bo.sky_weights = opt.sky_weights;
+      bo.randomise = opt.randomise;
       Diagnostics diag(opt.scenarios[si]);
       auto world = load_world(opt.scenarios[si], bo, diag);
       if (!world) {
         *error = diag.to_string();
         return false;
       }
+      if (opt.masks)  // fail before rendering rather than at the first frame that shows the object
+        for (const auto& o : world->objects)
+          if (o.class_id >= 0 && o.id > kMaxMaskId) {
+            *error = opt.scenarios[si] + ": roadwork object id " + std::to_string(o.id) + " (" + object_kind_name(o.kind) +
+                     ", line " + std::to_string(o.line) + ") exceeds " + std::to_string(kMaxMaskId) +
+                     ", the largest id a 16-bit mask holds; --masks needs fewer objects per scenario";
+            return false;
+          }
       Trajectory traj(world->route);
-      Renderer renderer(*world);
+      // Camera randomisation applies to this renderer only: colour, truth and view share follow it.
+      const CameraJitter camera_jitter = draw_camera_jitter(opt.randomise, variation);
+      RenderOptions ro;
+      ro.camera = camera_jitter;
+      Renderer renderer(*world, ro);
       const CameraInfo& info = renderer.info();
       const ViewShare view_share(*world, renderer.model());
       const int ow = opt.width > 0 ? opt.width : info.width, oh = opt.height > 0 ? opt.height : info.height;
@@ -161,6 +212,9 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
           task.truth.push_back({{"object_id", b.object_id}, {"class_id", b.class_id}, {"kind", b.kind},
                                 {"box", {b.box.x0, b.box.y0, b.box.x1, b.box.y1}}, {"distance", b.distance},
                                 {"visible_fraction", b.visible_fraction}, {"in_view_fraction", in_view}});
+          const WorldObject* wo = world->object(b.object_id);
+          if (wo && wo->appearance) task.truth.back()["appearance"] = appearance_json(*wo->appearance);
+          if (b.class_id >= 0) task.mask_ids.push_back(b.object_id);
           // What an annotator would box: near enough, at least `min_visible` of the whole object
           // seen (neither hidden behind others nor cut off by the image border), and not a sliver.
           if (b.class_id < 0 || b.distance > opt.max_distance_m || b.visible_fraction * in_view < opt.min_visible)
@@ -198,9 +252,10 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
       for (auto* list : {&labelled, &background})
         for (const auto& task : *list) {
           // Labels were counted in pass 1 for all frames; dropped background frames carry none.
-          cv::Mat image;
+          cv::Mat image, ids;
           const EgoState st = traj.at(task.t);
-          renderer.render(st.pose, task.t, static_cast<std::uint64_t>(task.frame), &image, nullptr);
+          renderer.render(st.pose, task.t, static_cast<std::uint64_t>(task.frame), &image, nullptr,
+                          opt.masks ? &ids : nullptr);
           cv::Mat out;
           if (ow != info.width || oh != info.height)
             cv::resize(image, out, cv::Size(ow, oh), 0, 0, cv::INTER_AREA);
@@ -210,6 +265,21 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
           if (!cv::imwrite(img.string(), out, {cv::IMWRITE_JPEG_QUALITY, opt.jpeg_quality})) {
             *error = "cannot write " + img.string();
             return false;
+          }
+          if (opt.masks) {
+            // Nearest neighbour, sampling at the output pixel's centre like the area resize does
+            // (ids first: the same result as resizing the mask, on fewer pixels).
+            cv::Mat ids_out, mask;
+            if (ids.cols != ow || ids.rows != oh)
+              cv::resize(ids, ids_out, cv::Size(ow, oh), 0, 0, cv::INTER_NEAREST_EXACT);
+            else
+              ids_out = ids;
+            if (!roadwork_id_mask(*world, ids_out, task.mask_ids, &mask, error)) return false;
+            const fs::path mp = fs::path(opt.out_dir) / "masks" / (task.name + ".png");
+            if (!cv::imwrite(mp.string(), mask)) {
+              *error = "cannot write " + mp.string();
+              return false;
+            }
           }
           std::ofstream lab(fs::path(opt.out_dir) / "labels" / (task.name + ".txt"));
           for (const auto& l : task.label_lines) lab << l << '\n';
@@ -231,6 +301,12 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
                              {"truth_image_width", info.width},
                              {"truth_image_height", info.height},
                              {"truth", task.truth}};
+          if (opt.masks) rec["mask"] = "masks/" + task.name + ".png";
+          if (opt.randomise.camera)
+            rec["camera"] = {{"height_scale", camera_jitter.height_scale}, {"pitch_deg", camera_jitter.pitch_deg},
+                             {"focal_scale", camera_jitter.focal_scale},   {"height_m", info.position.z()},
+                             {"pitch_total_deg", info.pitch / kDegToRad}, {"fx", info.fx},
+                             {"fy", info.fy}};
           index << rec.dump() << '\n';
           ++stats->frames;
           if (task.label_lines.empty())
@@ -239,7 +315,12 @@ bool render_dataset(const DatasetOptions& opt, DatasetStats* stats, std::string*
             ++stats->labelled;
         }
       log << stem(opt.scenarios[si]) << " @ " << speed << " km/h: " << labelled.size() << " labelled, "
-          << background.size() << " background frames\n";
+          << background.size() << " background frames";
+      if (opt.randomise.camera)
+        log << std::fixed << std::setprecision(3) << " (camera: height x" << camera_jitter.height_scale << ", pitch "
+            << std::showpos << camera_jitter.pitch_deg << std::noshowpos << " deg, focal x" << camera_jitter.focal_scale << ")"
+            << std::defaultfloat;
+      log << '\n';
     }
   }
   std::ofstream yaml(fs::path(opt.out_dir) / "dataset.yaml");

@@ -62,6 +62,66 @@ Rgb jitter(Rgb c, Rng& rng, double amount) {
   return Rgb{f(c.r), f(c.g), f(c.b)};
 }
 
+std::uint8_t to_byte(double v) { return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L)); }
+
+Rgb scaled(Rgb c, double f) { return Rgb{to_byte(c.r * f), to_byte(c.g * f), to_byte(c.b * f)}; }
+
+Rgb blend(Rgb a, Rgb b, double f) {
+  return Rgb{to_byte(a.r + (b.r - a.r) * f), to_byte(a.g + (b.g - a.g) * f), to_byte(a.b + (b.b - a.b) * f)};
+}
+
+// Hue in degrees [0, 360), saturation and value in [0, 1].
+struct Hsv {
+  double h = 0.0, s = 0.0, v = 0.0;
+};
+
+Hsv to_hsv(Rgb c) {
+  const double r = c.r / 255.0, g = c.g / 255.0, b = c.b / 255.0;
+  const double hi = std::max({r, g, b}), lo = std::min({r, g, b}), d = hi - lo;
+  Hsv out;
+  out.v = hi;
+  out.s = hi > 0 ? d / hi : 0.0;
+  if (d <= 0) return out;
+  if (hi == r) out.h = 60.0 * std::fmod((g - b) / d, 6.0);
+  else if (hi == g) out.h = 60.0 * ((b - r) / d + 2.0);
+  else out.h = 60.0 * ((r - g) / d + 4.0);
+  if (out.h < 0) out.h += 360.0;
+  return out;
+}
+
+Rgb from_hsv(Hsv c) {
+  const double h = std::fmod(std::fmod(c.h, 360.0) + 360.0, 360.0) / 60.0;
+  const double s = std::clamp(c.s, 0.0, 1.0), v = std::clamp(c.v, 0.0, 1.0);
+  const double chroma = v * s, x = chroma * (1.0 - std::abs(std::fmod(h, 2.0) - 1.0)), m = v - chroma;
+  double r = 0, g = 0, b = 0;
+  switch (static_cast<int>(h) % 6) {
+    case 0: r = chroma; g = x; break;
+    case 1: r = x; g = chroma; break;
+    case 2: g = chroma; b = x; break;
+    case 3: g = x; b = chroma; break;
+    case 4: r = x; b = chroma; break;
+    default: r = chroma; b = x; break;
+  }
+  return Rgb{to_byte((r + m) * 255.0), to_byte((g + m) * 255.0), to_byte((b + m) * 255.0)};
+}
+
+// Brown-grey road dirt that worn sheeting fades towards.
+const Rgb kDirt{98, 90, 76};
+
+// Wear of a randomised device: every lighter face and decal is dulled towards dirt by its own
+// share of the device's wear (dark feet and plates stay as they are).
+void apply_wear(ObjectModel& m, const DeviceAppearance& a) {
+  Rng rng(a.wear_seed);
+  auto wear = [&](Rgb& c) {
+    const double share = a.wear * rng.uniform(0.3, 1.0);
+    if (std::max({c.r, c.g, c.b}) > 110) c = blend(c, kDirt, share);
+  };
+  for (auto& f : m.faces) {
+    wear(f.color);
+    for (auto& d : f.decals) wear(d.color);
+  }
+}
+
 // Local frame of one object: x along pose.yaw, y left, z up.
 class Builder {
  public:
@@ -137,9 +197,10 @@ class Builder {
   // Decal on a vertical face given in face coordinates: u along `u_dir` (local xy), v = height.
   // `origin` is the local (x, y) of u = 0 on the face plane, pushed off the face by `off` along
   // the face normal (local xy) so the decal lies in front of it.
-  void decal(size_t face, const Polyline& uv, Vec2 origin, Vec2 u_dir, Vec2 normal, Rgb color) {
+  void decal(size_t face, const Polyline& uv, Vec2 origin, Vec2 u_dir, Vec2 normal, Rgb color, double retro = 1.0) {
     Face::Decal d;
     d.color = color;
+    d.retro = retro;
     const Vec2 o = origin + normal * 0.002;
     for (const auto& q : uv) {
       const Vec2 p = o + u_dir * q.x();
@@ -195,7 +256,7 @@ void finish_footprint(ObjectModel& m) {
 }
 
 // ---------------------------------------------------------------- the models
-void build_barrier(Builder& b, ObjectModel& m, const ObjectShape& shape) {
+void build_barrier(Builder& b, ObjectModel& m, const ObjectShape& shape, const DeviceAppearance* a) {
   const double l = shape.length > 0 ? shape.length : 1.8;
   const double t = 0.05;
   const double h = shape.height > 0 ? shape.height : 1.0;
@@ -209,30 +270,38 @@ void build_barrier(Builder& b, ObjectModel& m, const ObjectShape& shape) {
   // The element: boards and lattice in one frame; the LUX sees it as one plate.
   const double zb = 0.15 * h, z_low1 = 0.40 * h, z_top0 = 0.75 * h;
   b.solid(b.rect(0, 0, l, t), zb, h);
-  const size_t f = b.box(0, 0, l, t, zb, h, Rgb{205, 205, 200}, kWhite);
-  m.faces[f].color = kWhite;
-  m.faces[f + 1].color = kWhite;
+  // A randomised device has its own white for the boards and ends, red for the blocks, wider or
+  // narrower blocks, and retroreflective boards.
+  const Rgb white = a ? a->white : kWhite, red = a ? a->red : kRed;
+  const Rgb board = a ? a->white : Rgb{205, 205, 200};
+  const Rgb bar = a ? scaled(a->white, 215.0 / 240.0) : Rgb{215, 215, 212};
+  const double retro = a ? a->retro_gain : 1.0;
+  const size_t f = b.box(0, 0, l, t, zb, h, board, white);
+  m.faces[f].color = white;
+  m.faces[f + 1].color = white;
   // Both long faces: red/white blocks on the upper and lower board, grey lattice between.
-  const int blocks = std::max(3, static_cast<int>(std::round(l / 0.3)) | 1);  // odd: red at both ends
+  const double block = a ? 0.3 * a->stripe_scale : 0.3;
+  const int blocks = std::max(3, static_cast<int>(std::round(l / block)) | 1);  // odd: red at both ends
   for (int side = 0; side < 2; ++side) {
     const size_t face = f + 2 + static_cast<size_t>(side);
+    m.faces[face].retro = retro;
     const Vec2 normal(0, side == 0 ? -1 : 1);
     const Vec2 origin(-l / 2, normal.y() * t / 2);
     const Vec2 u(1, 0);
     b.decal(face, uv_rect(0, z_low1, l, z_top0), origin, u, normal, Rgb{150, 152, 150});
     for (int i = 0; i < 5; ++i) {  // lattice bars
       const double uc = l * (i + 1) / 6.0;
-      b.decal(face, uv_rect(uc - 0.015, z_low1, uc + 0.015, z_top0), origin, u, normal, Rgb{215, 215, 212});
+      b.decal(face, uv_rect(uc - 0.015, z_low1, uc + 0.015, z_top0), origin, u, normal, bar);
     }
     for (int i = 0; i < blocks; i += 2) {
       const double u0 = l * i / blocks, u1 = l * (i + 1) / blocks;
-      b.decal(face, uv_rect(u0, z_top0, u1, h - 0.01), origin, u, normal, kRed);
-      b.decal(face, uv_rect(u0, zb + 0.01, u1, z_low1), origin, u, normal, kRed);
+      b.decal(face, uv_rect(u0, z_top0, u1, h - 0.01), origin, u, normal, red, retro);
+      b.decal(face, uv_rect(u0, zb + 0.01, u1, z_low1), origin, u, normal, red, retro);
     }
   }
 }
 
-void build_panel(Builder& b, ObjectModel& m, const ObjectShape& shape, bool pass_right) {
+void build_panel(Builder& b, ObjectModel& m, const ObjectShape& shape, bool pass_right, const DeviceAppearance* a) {
   const double w = shape.width > 0 ? shape.width : 0.30;
   const double board_top = shape.height > 0 ? shape.height : 1.30;
   const double board_bottom = std::max(0.2, board_top - 1.0);
@@ -245,14 +314,18 @@ void build_panel(Builder& b, ObjectModel& m, const ObjectShape& shape, bool pass
   b.solid(b.rect(0, 0, 0.05, 0.05), 0.09, board_bottom);
   b.box(0, 0, 0.05, 0.05, 0.09, board_bottom, Rgb{60, 60, 60}, Rgb{60, 60, 60});
   b.solid(b.rect(0, 0, t, w), board_bottom, board_top);
-  const size_t f = b.box(0, 0, t, w, board_bottom, board_top, kWhite, kWhite);
+  const Rgb white = a ? a->white : kWhite, red = a ? a->red : kRed;
+  const double retro = a ? a->retro_gain : 1.0;
+  const size_t f = b.box(0, 0, t, w, board_bottom, board_top, white, white);
   m.faces[f + 1].color = Rgb{150, 150, 150};  // plain back
+  m.faces[f].retro = retro;                   // the sheeted front
   // Front face (normal -x, seen by approaching traffic). Face u runs to the driver's right = -y.
   const Vec2 origin(-t / 2, 0), u_dir(0, -1), normal(-1, 0);
   // Stripes falling towards the right (+u) for pass right: v + u = const.
   const double slope = pass_right ? 1.0 : -1.0;
-  for (const auto& s : diagonal_stripes(-w / 2, board_bottom, w / 2, board_top, slope, 0.22))
-    b.decal(f, s, origin, u_dir, normal, kRed);
+  const double band = a ? 0.22 * a->stripe_scale : 0.22;
+  for (const auto& s : diagonal_stripes(-w / 2, board_bottom, w / 2, board_top, slope, band))
+    b.decal(f, s, origin, u_dir, normal, red, retro);
   if (shape.light) {
     b.solid(b.rect(0, 0, 0.10, 0.20), board_top, board_top + 0.30);
     const size_t lf = b.box(0, 0, 0.10, 0.20, board_top + 0.02, board_top + 0.30, Rgb{35, 35, 35}, Rgb{35, 35, 35});
@@ -266,7 +339,7 @@ void build_panel(Builder& b, ObjectModel& m, const ObjectShape& shape, bool pass
   }
 }
 
-void build_cone(Builder& b, ObjectModel& m, const ObjectShape& shape) {
+void build_cone(Builder& b, ObjectModel& m, const ObjectShape& shape, const DeviceAppearance* a) {
   const double h = shape.height > 0 ? shape.height : 0.75;
   const double s = h / 0.75;
   m.length = m.width = 0.38 * s;
@@ -275,10 +348,20 @@ void build_cone(Builder& b, ObjectModel& m, const ObjectShape& shape) {
   const double r_bottom = 0.17 * s, r_top = 0.03 * s, z0 = 0.04 * s;
   auto radius = [&](double z) { return r_bottom + (r_top - r_bottom) * (z - z0) / (h - z0); };
   // Bands: orange, white, orange, white, orange (white sleeves are the reflective ones).
-  const double cuts[] = {z0, 0.33 * s, 0.45 * s, 0.53 * s, 0.62 * s, h};
+  double cuts[] = {z0, 0.33 * s, 0.45 * s, 0.53 * s, 0.62 * s, h};
+  if (a)  // a randomised cone's sleeves are wider or narrower about their middles
+    for (int i : {1, 3}) {
+      const double mid = 0.5 * (cuts[i] + cuts[i + 1]), half = 0.5 * (cuts[i + 1] - cuts[i]) * a->stripe_scale;
+      cuts[i] = mid - half;
+      cuts[i + 1] = mid + half;
+    }
+  const Rgb white = a ? a->white : kWhite, orange = a ? a->orange : kOrange;
   for (int i = 0; i < 5; ++i) {
-    const Rgb c = (i % 2) ? kWhite : kOrange;
+    const Rgb c = (i % 2) ? white : orange;
+    const size_t first = m.faces.size();
     b.frustum(0, 0, radius(cuts[i]), radius(cuts[i + 1]), cuts[i], cuts[i + 1], 12, c, i == 4);
+    if (a && (i % 2))
+      for (size_t k = first; k < m.faces.size(); ++k) m.faces[k].retro = a->retro_gain;
   }
   // LiDAR solids: three stacked octagons following the taper.
   const double slabs[] = {z0, 0.30 * s, 0.55 * s, h};
@@ -499,15 +582,43 @@ double default_width(ObjectKind kind) {
   }
 }
 
-ObjectModel build_object_model(ObjectKind kind, const Pose2& pose, const ObjectShape& shape, std::uint64_t variant) {
+DeviceAppearance draw_device_appearance(std::uint64_t seed) {
+  Rng rng(seed, Stream::kRandomise, 1);
+  DeviceAppearance a;
+  // Traffic red: hue within +-8 degrees of RAL 3020 (more turns it orange or crimson), value
+  // +-8 %, slightly less saturated when faded.
+  Hsv red = to_hsv(kRed);
+  red.h += rng.uniform(-8.0, 8.0);
+  red.v *= rng.uniform(0.92, 1.08);
+  red.s *= rng.uniform(0.90, 1.0);
+  a.red = from_hsv(red);
+  // White: off-white to light grey, with a slight warm or cool cast.
+  const double level = rng.uniform(200.0, 245.0), cast = rng.uniform(-3.0, 3.0);
+  a.white = Rgb{to_byte(level + cast), to_byte(level), to_byte(level - cast)};
+  // Cone orange: hue +-6 degrees about the stock orange, saturation 70-100 %.
+  Hsv orange = to_hsv(kOrange);
+  orange.h += rng.uniform(-6.0, 6.0);
+  orange.s = rng.uniform(0.70, 1.0);
+  orange.v *= rng.uniform(0.92, 1.0);
+  a.orange = from_hsv(orange);
+  a.stripe_scale = rng.uniform(0.8, 1.2);
+  a.wear = rng.uniform(0.0, 0.35);
+  a.retro_gain = rng.uniform(1.0, 1.3);
+  a.wear_seed = rng.next();
+  return a;
+}
+
+ObjectModel build_object_model(ObjectKind kind, const Pose2& pose, const ObjectShape& shape, std::uint64_t variant,
+                               const DeviceAppearance* appearance) {
   ObjectModel m;
   Builder b(pose, &m);
   Rng rng(variant, Stream::kAppearance);
+  const DeviceAppearance* a = is_roadwork_kind(kind) ? appearance : nullptr;
   switch (kind) {
-    case ObjectKind::kBarrier: build_barrier(b, m, shape); break;
-    case ObjectKind::kTrafficCone: build_cone(b, m, shape); break;
-    case ObjectKind::kPanelPassLeft: build_panel(b, m, shape, false); break;
-    case ObjectKind::kPanelPassRight: build_panel(b, m, shape, true); break;
+    case ObjectKind::kBarrier: build_barrier(b, m, shape, a); break;
+    case ObjectKind::kTrafficCone: build_cone(b, m, shape, a); break;
+    case ObjectKind::kPanelPassLeft: build_panel(b, m, shape, false, a); break;
+    case ObjectKind::kPanelPassRight: build_panel(b, m, shape, true, a); break;
     case ObjectKind::kWall: build_wall(b, m, shape, rng); break;
     case ObjectKind::kParkedCar: build_car(b, m, shape, rng); break;
     case ObjectKind::kPole: build_pole(b, m, shape); break;
@@ -517,6 +628,7 @@ ObjectModel build_object_model(ObjectKind kind, const Pose2& pose, const ObjectS
     case ObjectKind::kTree: build_tree(b, m, shape, rng); break;
     default: break;
   }
+  if (a) apply_wear(m, *a);
   finish_footprint(m);
   return m;
 }

@@ -12,7 +12,7 @@
 
 namespace roadwork::sim {
 
-CameraInfo camera_info(const Rig& rig, bool distortion) {
+CameraInfo camera_info(const Rig& rig, bool distortion, const CameraJitter& jitter) {
   const CameraRig& c = rig.camera;
   CameraInfo info;
   info.width = c.width;
@@ -26,6 +26,12 @@ CameraInfo camera_info(const Rig& rig, bool distortion) {
   info.yaw = c.yaw_deg * kDegToRad;
   info.pitch = c.pitch_deg * kDegToRad;
   info.roll = c.roll_deg * kDegToRad;
+  if (!jitter.identity()) {
+    info.fx = c.fx * jitter.focal_scale;
+    info.fy = c.fy * jitter.focal_scale;
+    info.position.z() = c.position.z() * jitter.height_scale;
+    info.pitch = (c.pitch_deg + jitter.pitch_deg) * kDegToRad;
+  }
   return info;
 }
 
@@ -50,10 +56,30 @@ Rgb mix(const Rgb& a, const Rgb& b, double f) {
              static_cast<std::uint8_t>(a.b + (b.b - a.b) * f)};
 }
 
+// Retroreflective sheeting: `gain` scaled by how squarely the face looks at the camera (`facing`,
+// the cosine between its normal and the direction to the camera): all of it within 20 degrees,
+// none beyond 35.
+Rgb retro_lit(const Rgb& c, double gain, double facing) {
+  if (gain <= 1.0) return c;
+  static const double lo = std::cos(35.0 * kDegToRad), hi = std::cos(20.0 * kDegToRad);
+  const double w = std::clamp((facing - lo) / (hi - lo), 0.0, 1.0);
+  if (w <= 0.0) return c;
+  const double k = 1.0 + (gain - 1.0) * w;
+  auto f = [&](std::uint8_t v) { return static_cast<std::uint8_t>(std::min(255.0, std::round(v * k))); };
+  return Rgb{f(c.r), f(c.g), f(c.b)};
+}
+
+bool has_retro(const Face& f) {
+  if (f.retro > 1.0) return true;
+  for (const auto& d : f.decals)
+    if (d.retro > 1.0) return true;
+  return false;
+}
+
 }  // namespace
 
 Renderer::Renderer(const World& world, const RenderOptions& options)
-    : world_(world), opt_(options), info_(camera_info(world.rig, options.distortion)), model_(info_) {
+    : world_(world), opt_(options), info_(camera_info(world.rig, options.distortion, options.camera)), model_(info_) {
   distorted_ = model_.has_distortion();
   build_distortion_maps();
   const double tl = -ccx_ / info_.fx, tr = (canvas_w_ - ccx_) / info_.fx;
@@ -231,6 +257,22 @@ bool Renderer::project(const std::vector<Vec3>& pts, const Xform& x, double scal
   return true;
 }
 
+void Renderer::build_nearest_map() {
+  // The remap's fixed-point map holds the integer canvas position and its fraction in
+  // 1/INTER_TAB_SIZE steps; rounding the fraction gives the nearest canvas pixel.
+  nearest_map_.create(map1_.size(), CV_16SC2);
+  for (int v = 0; v < map1_.rows; ++v) {
+    const auto* p = map1_.ptr<cv::Vec2s>(v);
+    const auto* fr = map2_.ptr<std::uint16_t>(v);
+    auto* out = nearest_map_.ptr<cv::Vec2s>(v);
+    for (int u = 0; u < map1_.cols; ++u) {
+      const int fx = fr[u] % cv::INTER_TAB_SIZE, fy = fr[u] / cv::INTER_TAB_SIZE;
+      out[u] = cv::Vec2s(static_cast<short>(p[u][0] + (fx >= cv::INTER_TAB_SIZE / 2)),
+                         static_cast<short>(p[u][1] + (fy >= cv::INTER_TAB_SIZE / 2)));
+    }
+  }
+}
+
 Vec2 Renderer::canvas_to_image(const Vec2& c) const {
   if (!distorted_) return c;
   return model_.project_camera(Vec3((c.x() - ccx_) / info_.fx, (c.y() - ccy_) / info_.fy, 1.0));
@@ -253,15 +295,24 @@ Box Renderer::canvas_box_to_image(const Box& b) const {
   return out;
 }
 
-void Renderer::render(const Pose2& vehicle, double t, std::uint64_t frame, cv::Mat* image, TruthBoxes* truth) {
+void Renderer::render(const Pose2& vehicle, double t, std::uint64_t frame, cv::Mat* image, TruthBoxes* truth,
+                      cv::Mat* ids) {
   const Xform x = world_to_camera(vehicle);
   const Vec2 cam2 = vehicle.to_world(info_.position.head<2>());
   const Vec3 cam3(cam2.x(), cam2.y(), info_.position.z());
   const bool color = image != nullptr;
   const bool want_truth = truth != nullptr;
+  const bool want_ids = ids != nullptr;
   if (color && (image->rows != info_.height || image->cols != info_.width || image->type() != CV_8UC3))
     image->create(info_.height, info_.width, CV_8UC3);
   cv::Mat target = color ? (distorted_ ? canvas_ : *image) : cv::Mat();
+  cv::Mat id_target;
+  if (want_ids) {
+    ids->create(info_.height, info_.width, CV_32SC1);
+    if (distorted_) id_canvas_.create(canvas_h_, canvas_w_, CV_32SC1);
+    id_target = distorted_ ? id_canvas_ : *ids;
+    id_target.setTo(0);
+  }
   std::vector<cv::Point> pts;
 
   if (color) {
@@ -301,6 +352,7 @@ void Renderer::render(const Pose2& vehicle, double t, std::uint64_t frame, cv::M
   struct FaceRef {
     const Face* face;
     double depth;
+    double facing;  // cosine between the normal and the direction to the camera (sheeting only)
   };
   std::vector<FaceRef> faces;
   for (size_t k = 0; k < drawn.size(); ++k) {
@@ -311,7 +363,12 @@ void Renderer::render(const Pose2& vehicle, double t, std::uint64_t frame, cv::M
       Vec3 centroid = Vec3::Zero();
       for (const auto& p : f.points) centroid += p;
       centroid /= static_cast<double>(f.points.size());
-      faces.push_back(FaceRef{&f, x.apply(centroid).norm()});
+      double facing = 0.0;
+      if (color && has_retro(f)) {
+        const double c = f.normal.dot((cam3 - centroid).normalized());
+        facing = f.two_sided ? std::abs(c) : c;
+      }
+      faces.push_back(FaceRef{&f, x.apply(centroid).norm(), facing});
     }
     std::stable_sort(faces.begin(), faces.end(), [](const FaceRef& a, const FaceRef& b) { return a.depth > b.depth; });
     const bool track = want_truth;
@@ -319,12 +376,17 @@ void Renderer::render(const Pose2& vehicle, double t, std::uint64_t frame, cv::M
       Box* bounds = (want_truth && !o.scenery()) ? &amodal[k] : nullptr;
       if (!project(fr.face->points, x, 1.0, &pts, bounds)) continue;
       if (color) {
-        cv::fillConvexPoly(target, pts.data(), static_cast<int>(pts.size()), bgr(fr.face->color), aa, kShift);
+        const Rgb fc = retro_lit(fr.face->color, fr.face->retro, fr.facing);
+        cv::fillConvexPoly(target, pts.data(), static_cast<int>(pts.size()), bgr(fc), aa, kShift);
         std::vector<cv::Point> dp;
         for (const auto& d : fr.face->decals)
           if (project(d.points, x, 1.0, &dp, nullptr))
-            cv::fillConvexPoly(target, dp.data(), static_cast<int>(dp.size()), bgr(d.color), aa, kShift);
+            cv::fillConvexPoly(target, dp.data(), static_cast<int>(dp.size()), bgr(retro_lit(d.color, d.retro, fr.facing)),
+                               aa, kShift);
       }
+      if (want_ids)
+        cv::fillConvexPoly(id_target, pts.data(), static_cast<int>(pts.size()), cv::Scalar(drawn[k].object + 1), cv::LINE_8,
+                           kShift);
       if (track) {
         std::vector<cv::Point> hp(pts.size());
         for (size_t i = 0; i < pts.size(); ++i) hp[i] = cv::Point(pts[i].x / 2, pts[i].y / 2);
@@ -332,6 +394,11 @@ void Renderer::render(const Pose2& vehicle, double t, std::uint64_t frame, cv::M
         if (!o.scenery()) half_polys[k].push_back(std::move(hp));
       }
     }
+  }
+
+  if (want_ids && distorted_) {
+    if (nearest_map_.empty()) build_nearest_map();
+    cv::remap(id_canvas_, *ids, nearest_map_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
   }
 
   if (color) {

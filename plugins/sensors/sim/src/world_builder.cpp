@@ -595,7 +595,10 @@ class Builder {
     o.pose = r.pose;
     // The pieces of one wall share their look.
     const std::uint64_t variant = o.group ? hash_combine(rng_seed_, 1000000 + static_cast<std::uint64_t>(o.group)) : hash_combine(rng_seed_, o.id);
-    o.model = build_object_model(r.kind, r.pose, r.shape, variant);
+    // Randomised devices: their own look per object and drive, from a stream nothing else draws on.
+    if (opt_.randomise.materials && is_roadwork_kind(r.kind))
+      o.appearance = draw_device_appearance(hash_combine(hash_combine(w_->seed, opt_.variation_seed), o.id));
+    o.model = build_object_model(r.kind, r.pose, r.shape, variant, o.appearance ? &*o.appearance : nullptr);
     bound(o);
     if (o.site >= 0) w_->sites[static_cast<size_t>(o.site)].object_ids.push_back(o.id);
     w_->objects.push_back(std::move(o));

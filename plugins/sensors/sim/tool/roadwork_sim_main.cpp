@@ -48,7 +48,13 @@ const char* kUsageText =
     "  render-dataset --out DIR [--scenarios A.yaml B.yaml ...|--all] [--speeds 30,50,80]\n"
     "                 [--every N] [--seed S] [--size 640x352|full] [--background-fraction F]\n"
     "                 [--scenario-dir DIR] [--no-variation] [--sky-weights CLEAR,OVERCAST,DUSK]\n"
+    "                 [--masks] [--randomise]\n"
     "                                      detector images + YOLO labels (roadwork objects within 50 m)\n"
+    "                                      --masks: also masks/NAME.png, 16-bit object ids of the\n"
+    "                                        roadwork objects drawn at each pixel (0 elsewhere)\n"
+    "                                      --randomise: domain randomisation for sim-to-real training:\n"
+    "                                        camera height, pitch and focal length per drive; device\n"
+    "                                        colours, wear, retroreflection, stripe widths per object\n"
     "\n"
     "Scenario format and sensor models: docs/simulator.md.\n";
 
@@ -230,6 +236,11 @@ int cmd_render_dataset(Args& a) {
       opt.background_fraction = x;
     } else if (s == "--no-variation") {
       opt.variation = false;
+    } else if (s == "--masks") {
+      opt.masks = true;
+    } else if (s == "--randomise" || s == "--randomize") {
+      opt.randomise.camera = true;
+      opt.randomise.materials = true;
     } else if (s == "--sky-weights") {
       // Weights, not shares: 0,0,1 renders every drive at dusk.
       const std::string bad = "render-dataset: --sky-weights needs three weights >= 0 for clear,overcast,dusk, not all 0";

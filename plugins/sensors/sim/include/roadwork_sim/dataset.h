@@ -2,8 +2,11 @@
 // YOLO labels of the roadwork objects an annotator would box (within 50 m, at least half of the
 // object seen: neither mostly hidden behind others nor mostly beyond the image border), with
 // randomised appearance per (scenario, speed, seed), and a chosen share of background frames
-// (distractors only). The same rule makes training and evaluation sets.
+// (distractors only). The same rule makes training and evaluation sets. Optionally per-object
+// masks (`masks/<name>.png`) and domain randomisation of camera and device materials.
 #pragma once
+
+#include <opencv2/core.hpp>
 
 #include <array>
 #include <cstdint>
@@ -11,7 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "roadwork_sim/randomise.h"
+
 namespace roadwork::sim {
+
+struct World;
 
 struct DatasetOptions {
   std::string out_dir;
@@ -28,6 +35,12 @@ struct DatasetOptions {
   int jpeg_quality = 92;
   bool variation = true;
   std::array<double, 3> sky_weights{0.55, 0.30, 0.15};  // clear, overcast, dusk (with variation)
+  // Also write masks/<name>.png per frame: 16-bit object ids of the roadwork objects in the
+  // frame's truth, at the image's size (nearest neighbour), 0 elsewhere.
+  bool masks = false;
+  // Domain randomisation (camera per drive, device materials per object), seeded from the
+  // variation seed of each drive; off: the stock renders, byte for byte.
+  RandomiseOptions randomise;
 };
 
 struct DatasetStats {
@@ -38,7 +51,15 @@ struct DatasetStats {
   int labels[4] = {0, 0, 0, 0};
 };
 
-// Renders the dataset; returns false with `error` set on a bad scenario or an unwritable folder.
+// Renders the dataset; returns false with `error` set on a bad scenario or an unwritable folder,
+// or (with masks) a roadwork object id that does not fit a 16-bit mask.
 bool render_dataset(const DatasetOptions& options, DatasetStats* stats, std::string* error, std::ostream& log);
+
+// The mask of one frame from the renderer's id image (`ids`: world.objects index + 1 per pixel):
+// the WorldObject::id of the roadwork object drawn at each pixel when that id is among
+// `truth_ids`, 0 elsewhere (ground, sky, scenery, distractors, objects outside the truth); CV_16UC1
+// of the id image's size. False with `error` set when such an id exceeds 65535.
+bool roadwork_id_mask(const World& world, const cv::Mat& ids, const std::vector<std::uint32_t>& truth_ids, cv::Mat* mask,
+                      std::string* error);
 
 }  // namespace roadwork::sim

@@ -26,6 +26,7 @@ enum class Stream : std::uint64_t {
   kDataset = 5,    // dataset variation and sampling
   kAppearance = 6, // per-object appearance (colour variation)
   kPointCloud = 7, // spinning LiDAR range noise per scan
+  kRandomise = 8,  // dataset domain randomisation (camera per drive, device materials per object)
 };
 
 class Rng {

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "roadwork_sim/diagnostics.h"
 #include "roadwork_sim/object_model.h"
 #include "roadwork_sim/path.h"
+#include "roadwork_sim/randomise.h"
 #include "roadwork_sim/scenario.h"
 
 namespace roadwork::sim {
@@ -46,6 +48,7 @@ struct WorldObject {
   ObjectModel model;
   Vec2 center{0, 0};     // bounding circle of the footprint-plus-faces in the plane
   double radius = 0.0;
+  std::optional<DeviceAppearance> appearance;  // roadwork devices of a randomised world
   bool scenery() const { return is_scenery_kind(kind); }
 };
 
@@ -110,6 +113,9 @@ struct BuildOptions {
   // sky and its light only; every other draw of the drive stays the same.
   std::array<double, 3> sky_weights{0.55, 0.30, 0.15};
   double noise_m = -1.0;           // >= 0: LiDAR contour noise instead of the scenario's
+  // Dataset mode: domain randomisation of the roadwork devices' materials (`materials`, drawn per
+  // object from variation_seed; `camera` is applied by the dataset's renderer, not here).
+  RandomiseOptions randomise;
 };
 
 struct World {
