@@ -85,6 +85,8 @@ MORE_TRAP_SEEDS = "12,13"
 CALIB_SEEDS = "31,37,41,43"
 CALIBRATION_PRECISION = 0.97
 CALIBRATION_CONFIDENCE = 0.95
+DESCRIPTION_WITH_PHOTOS = ("roadwork detector (barrier, traffic cone, vertical panels), trained on simulator renders "
+                           "and real photographs: ")
 
 
 def level_set(text):
@@ -486,8 +488,13 @@ def main():
     ap.add_argument("--composite-share", type=float, default=0.5,
                     help="share of the photograph windows that get 1-3 rendered barriers or panels pasted in "
                          "(rwdet/composite.py; needs renders with masks/: render-dataset --masks)")
-    ap.add_argument("--photometric", type=float, default=1.0,
-                    help="strength of the photometric randomisation of every window (rwdet/photometric.py; 0: off)")
+    ap.add_argument("--photometric", type=float, default=None,
+                    help="strength of the photometric randomisation of every window (rwdet/photometric.py; 0: off; "
+                         "default 1 with --sim-to-real, else 0)")
+    ap.add_argument("--sim-to-real", action="store_true",
+                    help="the sim-to-real recipe measured in models/README.md (\"A sim-to-real run\"): the training "
+                         "sets rendered with --randomise (the sets with barriers and panels also with --masks, for "
+                         "the composites) and the photometric randomisation on; give --photos with it")
     ap.add_argument("--photo-calibration-share", type=float, default=0.1,
                     help="share of the --photos photographs (whole groups: a photograph and its augmented copies) "
                          "held out of the training for the score calibration, beside the calibration renders")
@@ -523,6 +530,13 @@ def main():
     ap.add_argument("--resume", action="store_true", help="continue from <work>/resume.pt (same data and arguments)")
     ap.add_argument("--limit", type=int, default=0, help="use only the first N training images (smoke runs)")
     a = ap.parse_args()
+    if a.sim_to_real:
+        for name, extra in (("render_args", " --randomise --masks"), ("trap_render_args", " --randomise"),
+                            ("layout_render_args", " --randomise --masks"), ("dusk_render_args", " --randomise --masks"),
+                            ("parked_render_args", " --randomise --masks")):
+            setattr(a, name, getattr(a, name) + extra)
+    if a.photometric is None:
+        a.photometric = 1.0 if a.sim_to_real else 0.0
     calibration_seeds(a)  # bad calibration options fail now, not after the training
     if OMP_WAIT:
         log(OMP_WAIT)
@@ -688,7 +702,11 @@ def main():
     calibration = None
     if calib_dirs:
         _, calibration = calibrate(ema.model, calib_dirs, log, names=CLASS_NAMES, **fit_options(a))
-    written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES, ultralytics_style=a.ultralytics_style)
+    # The description says what the weights saw; without photographs it is the one the shipped
+    # weights carry, so that the recipe still writes them byte for byte.
+    md = {"description": DESCRIPTION_WITH_PHOTOS + ", ".join(a.photos)} if photo_idx else None
+    written = export_all(ema.model, a.out, a.stem, (in_h, in_w), CLASS_NAMES, ultralytics_style=a.ultralytics_style,
+                         extra_md=md)
     if val is not None:
         history.append({"final_val": quick_eval(ema.model, val, nc)})
         log("final val: " + ", ".join(f"{k} P {v['precision']:.3f} R {v['recall']:.3f}" for k, v in history[-1]["final_val"].items()))

@@ -180,7 +180,7 @@ class Training(unittest.TestCase):
             train = os.path.join(ROOT, "tools", "detector", "train.py")
             cmd = [sys.executable, train, "--data", data, "--val", data, "--work", work, "--out", out, "--steps", "4",
                    "--batch", "4", "--eval-every", "0", "--threads", "1", "--photos", os.path.join(d, "photos", "train"),
-                   "--photo-share", "0.5", "--ultralytics-style"]
+                   "--photo-share", "0.5", "--ultralytics-style", "--sim-to-real"]
             r = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
             self.assertEqual(r.returncode, 0, r.stderr[-2000:])
             self.assertIn("photos: 4 from", r.stdout)
@@ -188,6 +188,9 @@ class Training(unittest.TestCase):
             with open(os.path.join(work, "training_summary.json")) as f:
                 summary = json.load(f)
             self.assertEqual(summary["photos"], 4)
+            self.assertEqual(summary["args"]["photometric"], 1.0)  # on with --sim-to-real
+            self.assertTrue(summary["args"]["render_args"].endswith("--randomise --masks"))
+            self.assertTrue(summary["args"]["trap_render_args"].endswith("--randomise"))
             self.assertGreaterEqual(summary["photo_passes"], 1)  # 4 steps x 2 photos: every photo seen
             for stem in ("roadwork_yolo.onnx", "roadwork_yolo_raw.onnx", "roadwork_yolo.torchscript.pt",
                          "roadwork_yolo_ultralytics.onnx"):

@@ -13,6 +13,7 @@ scales it, stands it on the ground part of the photograph (its bottom in the low
 over a labelled object, and adds its label."""
 import json
 import os
+from concurrent.futures import ThreadPoolExecutor
 
 import cv2
 import numpy as np
@@ -23,67 +24,70 @@ COMPOSITE_CLASSES = (0, 2, 3)  # barrier, panel_pass_left, panel_pass_right: the
 
 
 class SpriteBank:
-    def __init__(self, roots, input_w=640, input_h=352, per_class=1500, min_height=10, seed=0, log=print):
-        """Sprites of up to `per_class` objects per class from the render folders that have masks/,
-        drawn evenly over their frames."""
+    def __init__(self, roots, input_w=640, input_h=352, per_class=1500, frames=900, min_height=10, seed=0,
+                 log=print):
+        """Sprites of up to `per_class` objects per class, cut from up to `frames` random frames of
+        the render folders that have masks/ (each frame read once)."""
         rng = np.random.default_rng(seed)
-        found = {c: [] for c in COMPOSITE_CLASSES}
+        candidates = []  # (root, record) of frames holding an object of a composited class
         for root in roots:
-            mask_dir = os.path.join(root, "masks")
-            index = os.path.join(root, "frames.jsonl")
-            if not os.path.isdir(mask_dir) or not os.path.exists(index):
-                continue
-            with open(index) as f:
-                for line in f:
-                    rec = json.loads(line)
-                    for t in rec.get("truth", []):
-                        if t.get("class_id", -1) in COMPOSITE_CLASSES:
-                            found[t["class_id"]].append((root, rec, t))
+            if isinstance(root, str) and os.path.isdir(os.path.join(root, "masks")):
+                index = os.path.join(root, "frames.jsonl")
+                if not os.path.exists(index):
+                    continue
+                with open(index) as f:
+                    for line in f:
+                        rec = json.loads(line)
+                        if any(t.get("class_id", -1) in COMPOSITE_CLASSES for t in rec.get("truth", [])):
+                            candidates.append((root, rec))
+        pick = [candidates[int(k)] for k in rng.permutation(len(candidates))[:frames]]
+        with ThreadPoolExecutor(4) as pool:
+            cut = list(pool.map(lambda c: self._cut_frame(*c, input_w, input_h, min_height), pick))
         self.sprites = []  # (class, BGR uint8, alpha float32 0..1)
-        for c, items in found.items():
-            pick = rng.permutation(len(items))[:per_class * 3]
-            n = 0
-            for k in pick:
-                if n >= per_class:
-                    break
-                s = self._cut(*items[k], input_w, input_h, min_height)
-                if s is not None:
-                    self.sprites.append((c,) + s)
-                    n += 1
-        counts = {c: sum(1 for s in self.sprites if s[0] == c) for c in COMPOSITE_CLASSES}
-        log(f"sprites for compositing: {counts} from {len(roots)} render folders")
+        counts = {c: 0 for c in COMPOSITE_CLASSES}
+        for sprites in cut:
+            for s in sprites:
+                if counts[s[0]] < per_class:
+                    self.sprites.append(s)
+                    counts[s[0]] += 1
+        log(f"sprites for compositing: {counts} from {len(pick)} frames of {len(roots)} folders")
 
     def __len__(self):
         return len(self.sprites)
 
     @staticmethod
-    def _cut(root, rec, truth, input_w, input_h, min_height):
+    def _cut_frame(root, rec, input_w, input_h, min_height):
+        """The sprites of one frame: its whole, unoccluded objects of the composited classes."""
         name = rec["name"]
         img = cv2.imread(os.path.join(root, "images", name + ".jpg"), cv2.IMREAD_COLOR)
         if img is None:
             img = cv2.imread(os.path.join(root, "images", name + ".png"), cv2.IMREAD_COLOR)
         mask = cv2.imread(os.path.join(root, "masks", name + ".png"), cv2.IMREAD_UNCHANGED)
         if img is None or mask is None or mask.shape[:2] != img.shape[:2]:
-            return None
-        alpha = (mask == int(truth["object_id"])).astype(np.uint8)
-        ys, xs = np.nonzero(alpha)
-        if len(xs) < 20:
-            return None
-        # Only whole objects: one cut by the image border or hidden behind another would paste as
-        # a fragment with a full label.
-        if truth.get("visible_fraction", 1.0) < 0.95 or truth.get("in_view_fraction", 1.0) < 0.99:
-            return None
-        x0, x1, y0, y1 = xs.min(), xs.max() + 1, ys.min(), ys.max() + 1
+            return []
         scale = letterbox_params(img.shape[1], img.shape[0], input_w, input_h)[0]
-        if (y1 - y0) * scale < min_height:
-            return None
-        pad = 2
-        x0, y0 = max(0, x0 - pad), max(0, y0 - pad)
-        x1, y1 = min(img.shape[1], x1 + pad), min(img.shape[0], y1 + pad)
-        size = (max(1, int(round((x1 - x0) * scale))), max(1, int(round((y1 - y0) * scale))))
-        pix = cv2.resize(img[y0:y1, x0:x1], size, interpolation=cv2.INTER_AREA)
-        a = cv2.resize(alpha[y0:y1, x0:x1].astype(np.float32), size, interpolation=cv2.INTER_AREA)
-        return pix, a
+        out = []
+        for t in rec.get("truth", []):
+            # Only (nearly) whole objects: one cut by the image border or mostly hidden would
+            # paste as a fragment with a full label.
+            if (t.get("class_id", -1) not in COMPOSITE_CLASSES or t.get("visible_fraction", 1.0) < 0.85
+                    or t.get("in_view_fraction", 1.0) < 0.99):
+                continue
+            alpha = (mask == int(t["object_id"])).astype(np.uint8)
+            ys, xs = np.nonzero(alpha)
+            if len(xs) < 20:
+                continue
+            x0, x1, y0, y1 = xs.min(), xs.max() + 1, ys.min(), ys.max() + 1
+            if (y1 - y0) * scale < min_height:
+                continue
+            pad = 2
+            x0, y0 = max(0, x0 - pad), max(0, y0 - pad)
+            x1, y1 = min(img.shape[1], x1 + pad), min(img.shape[0], y1 + pad)
+            size = (max(1, int(round((x1 - x0) * scale))), max(1, int(round((y1 - y0) * scale))))
+            pix = cv2.resize(img[y0:y1, x0:x1], size, interpolation=cv2.INTER_AREA)
+            a = cv2.resize(alpha[y0:y1, x0:x1].astype(np.float32), size, interpolation=cv2.INTER_AREA)
+            out.append((int(t["class_id"]), pix, a))
+        return out
 
     def paste(self, img, lab, rng, count, content=None):
         """Pastes `count` sprites into the input-sized BGR image (in place) and returns the labels
