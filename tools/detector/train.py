@@ -15,8 +15,9 @@ number of optimizer steps (a busy machine makes the run slower, never shorter).
    --steps and an EMA of the weights; <work>/resume.pt every 500 steps (--resume continues);
    with --photos, a --photo-share of every batch comes from real photographs in YOLO format
    (classes mapped by name, rwdet/photos.py), half of them with rendered barriers and panels
-   pasted in (rwdet/composite.py), and every window goes through the photometric domain
-   randomisation (rwdet/photometric.py); --init starts from earlier weights (fine-tuning);
+   pasted in (rwdet/composite.py); with --sim-to-real the training sets are rendered with
+   --randomise and every window goes through the photometric domain randomisation
+   (rwdet/photometric.py); --init starts from earlier weights (fine-tuning);
    with --mine-at F, after that fraction of the steps the boxes the EMA weights draw on nothing
    across the training set become hard negatives, and a quarter of each later batch is windows
    centred on them (off by default: it did not pay on these renders, models/README.md);

@@ -493,7 +493,7 @@ int main(int argc, char** argv) {
   long background = 0;
   // Sets that cannot grade every model class (a cone set grades no panel): the images where a box
   // above its class threshold has a class the set does not label, and the labelled other things.
-  long gradable_images = 0, images_with_other_class = 0, other_things = 0;
+  long partial_set_images = 0, images_with_other_class = 0, other_things = 0;
   std::array<long, kNumClasses> other_class_boxes{};
   std::size_t consumed = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -527,7 +527,7 @@ int main(int argc, char** argv) {
     bands.add(gt, matched);
     const auto& labelled = frames[i].classes->labelled;
     if (std::count(labelled.begin(), labelled.end(), true) < kNumClasses) {
-      ++gradable_images;
+      ++partial_set_images;
       other_things += frames[i].other_things;
       bool any = false;
       for (const auto& d : kept)
@@ -570,12 +570,12 @@ int main(int argc, char** argv) {
                    fmt(thr[2], 2) + ", pass_right " + fmt(thr[3], 2) + ")",
                at_thr, os);
   print_report("at confidence 0.001", at_min, os);
-  if (gradable_images > 0) {
-    os << "\nimages whose set does not label some of the model's classes: " << gradable_images << " (" << other_things
+  if (partial_set_images > 0) {
+    os << "\nimages whose set does not label some of the model's classes: " << partial_set_images << " (" << other_things
        << " labelled boxes of other things, not the model's classes, dropped from the truth)\n"
        << "  images with a box of a class the set does not label, at the class thresholds: " << images_with_other_class
-       << " (" << fmt(static_cast<double>(images_with_other_class) / gradable_images) << "); without one: "
-       << fmt(1.0 - static_cast<double>(images_with_other_class) / gradable_images) << "\n  those boxes by class: ";
+       << " (" << fmt(static_cast<double>(images_with_other_class) / partial_set_images) << "); without one: "
+       << fmt(1.0 - static_cast<double>(images_with_other_class) / partial_set_images) << "\n  those boxes by class: ";
     for (int c = 0; c < kNumClasses; ++c) os << (c ? ", " : "") << class_name(c) << " " << other_class_boxes[c];
     os << "\n";
   }
@@ -617,11 +617,11 @@ int main(int argc, char** argv) {
   j["mean_ms_per_frame"] = 1000.0 * infer_s / std::max<std::size_t>(1, frames.size());
   for (int c = 0; c < kNumClasses; ++c) j["truths"][class_name(c)] = truths[c];
   j["at_class_thresholds"] = report_json(at_thr, thr);
-  if (gradable_images > 0) {
+  if (partial_set_images > 0) {
     auto& o = j["classes_the_sets_do_not_label"];
-    o["images"] = gradable_images;
+    o["images"] = partial_set_images;
     o["images_with_such_a_box"] = images_with_other_class;
-    o["share_without_such_a_box"] = 1.0 - static_cast<double>(images_with_other_class) / gradable_images;
+    o["share_without_such_a_box"] = 1.0 - static_cast<double>(images_with_other_class) / partial_set_images;
     o["labelled_other_things_dropped"] = other_things;
     for (int c = 0; c < kNumClasses; ++c) o["boxes"][class_name(c)] = other_class_boxes[c];
   }

@@ -157,13 +157,7 @@ class Dataset:
                 files = list_images(root)[::every]
                 loaded = pool.map(lambda f, r=root, ix=index: load_frame(r, ix, f[0], f[1], input_w, input_h), files)
                 for (img_path, _), (lb, lab, ign, dis) in zip(files, loaded):
-                    self.images.append(lb)
-                    self.labels.append(lab)
-                    self.ignores.append(ign)
-                    self.distractors.append(dis)
-                    self.hard.append(np.zeros((0, 4), np.float32))
-                    self.photo.append(None)
-                    self.names.append(img_path)
+                    self._append(img_path, lb, lab, ign, dis, None)
         n_bg = sum(1 for l in self.labels if len(l) == 0)
         log(f"dataset: {len(self.images)} images from {roots}, {n_bg} background "
             f"({100.0 * n_bg / max(1, len(self.images)):.0f}%), "
@@ -172,6 +166,16 @@ class Dataset:
 
     def __len__(self):
         return len(self.images)
+
+    def _append(self, name, image, labels, ignores, distractors, photo):
+        """One image with its rows; photo: its area inside the letterbox, None for a render."""
+        self.images.append(image)
+        self.labels.append(labels)
+        self.ignores.append(ignores)
+        self.distractors.append(distractors)
+        self.hard.append(np.zeros((0, 4), np.float32))
+        self.photo.append(photo)
+        self.names.append(name)
 
     def add_photos(self, folders, log=print, workers=None, keep=None):
         """Appends the real photographs of YOLO split folders (rwdet/photos.py: classes mapped by
@@ -190,13 +194,7 @@ class Dataset:
                 loaded = pool.map(lambda f, ids=ids: load_photo(f[0], f[1], ids, self.input_w, self.input_h), files)
                 n0, n_lab, n_ign, n_dis = len(self.images), 0, 0, 0
                 for (img_path, _), (lb, lab, ign, dis, content) in zip(files, loaded):
-                    self.images.append(lb)
-                    self.labels.append(lab)
-                    self.ignores.append(ign)
-                    self.distractors.append(dis)
-                    self.hard.append(np.zeros((0, 4), np.float32))
-                    self.photo.append(content)
-                    self.names.append(img_path)
+                    self._append(img_path, lb, lab, ign, dis, content)
                     n_lab, n_ign, n_dis = n_lab + len(lab), n_ign + len(ign), n_dis + len(dis)
                 mapped = ", ".join(f"{names[k]} -> {CLASS_NAMES[v] if v is not None else 'background'}"
                                    for k, v in sorted(ids.items()))
