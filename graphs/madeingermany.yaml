@@ -42,4 +42,5 @@ nodes:
     subgraph: subgraphs/outputs.yaml
     options: {video: $(video)}
     inputs: {ACTIVE: roadworks/active, FINISHED: roadworks/finished, DETECTIONS: detections, CONTOURS: contours,
-             IMAGE: camera/image, INFO: camera/info, ODOM: odom}
+             IMAGE: camera/image, INFO: camera/info, ODOM: odom,
+             ORIGIN: geo/origin}

@@ -9,6 +9,8 @@ parameters:
   noise_m: -1           # LiDAR contour noise SD (m); -1: the scenario's (0.10)
   render: true          # the detector needs the frames
   video: annotated.avi  # "" = no video
+  vehicle: ""           # vehicle name for the map service; "" = this computer's host name
+  drive_start_utc: ""   # UTC of the drive's start, e.g. 2026-05-04T08:00:00Z; "" = when the run started
   model: ../models/roadwork_yolo_raw.onnx  # raw head maps, decoded in C++: faster than the decoded graph (models/README.md)
   # The paper's full IoU against the assumed 1.60 m contour box can never match a 0.75 m cone
   # (IoU ~0.47 < 0.5); width-only IoU, with the ground line checked, finds them and adds no false
@@ -40,6 +42,7 @@ nodes:
 
   - name: outputs
     subgraph: subgraphs/outputs.yaml
-    options: {video: $(video)}
+    options: {video: $(video), vehicle: $(vehicle), drive_start_utc: $(drive_start_utc)}
     inputs: {ACTIVE: roadworks/active, FINISHED: roadworks/finished, DETECTIONS: detections, CONTOURS: contours,
-             IMAGE: camera/image, INFO: camera/info, ODOM: odom}
+             IMAGE: camera/image, INFO: camera/info, ODOM: odom,
+             ORIGIN: geo/origin}

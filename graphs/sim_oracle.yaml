@@ -9,6 +9,8 @@ parameters:
   noise_m: -1           # LiDAR contour noise SD (m); -1: the scenario's (0.10)
   render: true          # false: no camera frames (the oracle needs none), no video frames
   video: annotated.avi  # "" = no video
+  vehicle: ""           # vehicle name for the map service; "" = this computer's host name
+  drive_start_utc: ""   # UTC of the drive's start, e.g. 2026-05-04T08:00:00Z; "" = when the run started
   detector_seed: 0
   # The paper's full IoU against the assumed 1.60 m contour box can never match a 0.75 m cone
   # (IoU ~0.47 < 0.5); width-only IoU, with the ground line checked, finds them and adds no false
@@ -38,6 +40,7 @@ nodes:
 
   - name: outputs
     subgraph: subgraphs/outputs.yaml
-    options: {video: $(video)}
+    options: {video: $(video), vehicle: $(vehicle), drive_start_utc: $(drive_start_utc)}
     inputs: {ACTIVE: roadworks/active, FINISHED: roadworks/finished, DETECTIONS: detections, CONTOURS: contours,
-             IMAGE: camera/image, INFO: camera/info, ODOM: odom}
+             IMAGE: camera/image, INFO: camera/info, ODOM: odom,
+             ORIGIN: geo/origin}

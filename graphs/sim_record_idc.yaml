@@ -45,7 +45,8 @@ nodes:
     subgraph: subgraphs/outputs.yaml
     options: {video: $(video)}
     inputs: {ACTIVE: roadworks/active, FINISHED: roadworks/finished, DETECTIONS: detections, CONTOURS: contours,
-             IMAGE: camera/image, INFO: camera/info, ODOM: odom}
+             IMAGE: camera/image, INFO: camera/info, ODOM: odom,
+             ORIGIN: geo/origin}
 
   # Every ECU scan as one 0x2280 message (floats: contour points keep about 1e-6 m at 50 m).
   - name: idc

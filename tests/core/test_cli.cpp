@@ -176,7 +176,7 @@ TEST(Cli, GraphStreamsListsTypeProducerAndConsumers) {
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("detector.TRIGGER (sync), fusion/projector.OBJECTS (trigger)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("12 streams, 12 nodes"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("12 streams, 13 nodes"), std::string::npos) << r.output;  // with output.track
   EXPECT_EQ(run("graph").code, 2);
   EXPECT_EQ(run("graph edges x.yaml").code, 2);
   const std::string dir = rwtest::temp_dir("cli-streams");

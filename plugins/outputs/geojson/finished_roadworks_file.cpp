@@ -6,8 +6,8 @@
 
 namespace roadwork::outputs {
 
-FinishedRoadworksFile::FinishedRoadworksFile(std::string path, GeoJsonOptions options)
-    : path_(std::move(path)), options_(options) {}
+FinishedRoadworksFile::FinishedRoadworksFile(std::string path, GeoJsonOptions options, DriveClock clock)
+    : path_(std::move(path)), options_(options), clock_(std::move(clock)) {}
 
 Status FinishedRoadworksFile::open() { return write(); }
 
@@ -17,7 +17,13 @@ Status FinishedRoadworksFile::add(const Roadwork& rw) {
   if (!origin_ && rw.has_origin) origin_ = rw.origin;
   Entry entry;
   entry.id = rw.id;
-  for (const auto& f : features) entry.features.push_back(f.dump());
+  for (auto& f : features) {
+    if (!clock_.vehicle().empty()) {
+      f["properties"]["first_seen_utc"] = clock_.utc_text(rw.first_seen);
+      f["properties"]["last_seen_utc"] = clock_.utc_text(rw.last_seen);
+    }
+    entry.features.push_back(f.dump());
+  }
   bool replaced = false;
   for (auto& e : entries_)
     if (e.id == rw.id) { e = std::move(entry); replaced = true; break; }
@@ -28,7 +34,9 @@ Status FinishedRoadworksFile::add(const Roadwork& rw) {
 std::string FinishedRoadworksFile::text() const {
   // One feature per line: valid JSON that still diffs and greps well.
   std::string out = "{\"type\":\"FeatureCollection\",\"roadwork\":";
-  out += detected_header(origin_ ? &*origin_ : nullptr).dump();
+  Json header = detected_header(origin_ ? &*origin_ : nullptr);
+  if (!clock_.vehicle().empty()) clock_.describe(&header);
+  out += header.dump();
   out += ",\"features\":[";
   bool first = true;
   for (const auto& e : entries_)

@@ -6,13 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "drive_clock.h"
 #include "roadwork_geojson.h"
 
 namespace roadwork::outputs {
 
 class FinishedRoadworksFile {
  public:
-  FinishedRoadworksFile(std::string path, GeoJsonOptions options);
+  // With an opened `clock`, the header names the vehicle and drive and every feature carries
+  // first_seen_utc / last_seen_utc; without one (a default DriveClock), neither.
+  FinishedRoadworksFile(std::string path, GeoJsonOptions options, DriveClock clock = {});
 
   // Writes an empty FeatureCollection, so the file exists even for a drive without roadworks.
   Status open();
@@ -33,6 +36,7 @@ class FinishedRoadworksFile {
 
   std::string path_;
   GeoJsonOptions options_;
+  DriveClock clock_;
   std::optional<GeoOrigin> origin_;
   std::vector<Entry> entries_;
 };

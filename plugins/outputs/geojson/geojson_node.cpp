@@ -22,6 +22,12 @@ class GeoJsonOutput : public roadwork::Node {
     c.option_double("degenerate_buffer_m", 0.05)
         .range(0.001, 1.0)
         .describe("half-width of the polygon around an outline with < 3 distinct points (m)");
+    c.option_string("vehicle", "")
+        .describe("vehicle name written into the file, for the map service (\"\" = this computer's host name)");
+    c.option_string("drive", "").describe("drive name (\"\" = the run's start time, UTC)");
+    c.option_string("drive_start_utc", "")
+        .describe("UTC of sensor time 0, e.g. 2026-05-04T08:00:00Z (\"\": sensor time if it counts from the "
+                  "epoch, else the run's start)");
     // A finished site must never be dropped by a full queue.
     c.queue(64, roadwork::DropPolicy::kBlock);
   }
@@ -30,8 +36,12 @@ class GeoJsonOutput : public roadwork::Node {
     roadwork::outputs::GeoJsonOptions o;
     o.allow_local = ctx.options().get_bool("allow_local");
     o.degenerate_buffer_m = ctx.options().get_double("degenerate_buffer_m");
+    roadwork::outputs::DriveClock clock;
+    Status st = clock.open(ctx.options().get_string("vehicle"), ctx.options().get_string("drive"),
+                           ctx.options().get_string("drive_start_utc"));
+    if (!st.is_ok()) return st;
     file_ = std::make_unique<roadwork::outputs::FinishedRoadworksFile>(
-        ctx.output_path(ctx.options().get_string("file")), o);
+        ctx.output_path(ctx.options().get_string("file")), o, std::move(clock));
     return file_->open();
   }
 
