@@ -41,6 +41,7 @@ endif()
 
 add_subdirectory(sdk)
 add_subdirectory(core)
+add_subdirectory(map)  # before plugins: output.map links its library
 add_subdirectory(plugins)
 add_subdirectory(tools)
 

@@ -53,6 +53,10 @@ nodes:
   - name: geojson
     type: output.geojson
     inputs: {FINISHED: roadworks/finished}
+  # Where and when the car drove (its stamps are UTC): `roadwork map ingest` needs it for gone sites.
+  - name: track
+    type: output.track
+    inputs: {ODOM: odom, ORIGIN: geo/origin}
   - name: summary
     type: output.summary
     inputs: {ACTIVE: roadworks/active, FINISHED: roadworks/finished}

@@ -13,7 +13,8 @@ ROADWORK_PACKAGES=(
   libtorch-dev
   libfastrtps-dev libfastcdr-dev fastddsgen libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
   libpcl-dev clang libclang-rt-14-dev
-  python3 python3-numpy python3-torch python3-onnx python3-matplotlib python3-opencv python3-yaml
+  libgdal-dev libpq-dev postgresql-15 postgresql-15-postgis-3 libcpp-httplib-dev libjs-leaflet chromium
+  python3 python3-numpy python3-torch python3-onnx python3-matplotlib python3-opencv python3-yaml python3-jsonschema
 )
 
 roadwork_install_packages() {

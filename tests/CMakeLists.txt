@@ -1,12 +1,14 @@
 # Tests by area: tests/<area>/CMakeLists.txt, each test labelled with its area
-# (core, sim, pipeline, detector, eval, dds, ibeo, lidar, fuzz).
+# (core, sim, pipeline, detector, eval, dds, ibeo, lidar, map, fuzz).
 include(GoogleTest)
 
-# roadwork_add_test(<name> LABEL <area> SOURCES <src>... [LIBRARIES <lib>...] [TIMEOUT <s>])
+# roadwork_add_test(<name> LABEL <area> SOURCES <src>... [LIBRARIES <lib>...] [TIMEOUT <s>]
+#                   [PROPERTIES <ctest property> <value>...])
 # One GoogleTest executable; its tests are registered one by one with CTest, run from the
-# source tree root so that graph and scenario paths read as in the docs.
+# source tree root so that graph and scenario paths read as in the docs. PROPERTIES go to every
+# test of it (fixtures, environment).
 function(roadwork_add_test name)
-  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBRARIES" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBRARIES;PROPERTIES" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
@@ -19,7 +21,7 @@ function(roadwork_add_test name)
     ROADWORK_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT} ${ARG_PROPERTIES}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

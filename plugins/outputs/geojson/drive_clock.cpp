@@ -31,7 +31,8 @@ Status DriveClock::open(const std::string& vehicle, const std::string& drive, co
   } else {
     start_micros_ = run_start_micros_;
   }
-  drive_ = drive.empty() ? utc::format(source_ == Source::kOption ? start_micros_ : run_start_micros_) : drive;
+  drive_given_ = !drive.empty();
+  drive_ = drive_given_ ? drive : utc::format(source_ == Source::kOption ? start_micros_ : run_start_micros_);
   return Status::ok();
 }
 
@@ -40,6 +41,9 @@ std::int64_t DriveClock::utc_micros(Timestamp t) {
     if (t >= kEpochLike) {
       source_ = Source::kSensor;
       start_micros_ = t / 1000;
+      // The drive is named by its own first stamp, not by when this process started: a replay
+      // of the same recording, or a map service restarted, names it the same.
+      if (!drive_given_) drive_ = utc::format(start_micros_);
     } else {
       source_ = Source::kRunStart;
     }

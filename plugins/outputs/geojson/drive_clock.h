@@ -21,7 +21,8 @@ namespace roadwork::outputs {
 
 class DriveClock {
  public:
-  // `vehicle` "" = this computer's host name; `drive` "" = the run's start time;
+  // `vehicle` "" = this computer's host name; `drive` "" = the drive's start: the option's, the
+  // first sensor stamp's (time source "sensor"), else the run's start;
   // `drive_start_utc` "" = decide from the first timestamp (see above). Invalid text: an error
   // naming the option.
   Status open(const std::string& vehicle, const std::string& drive, const std::string& drive_start_utc);
@@ -46,6 +47,7 @@ class DriveClock {
   enum class Source { kUndecided, kOption, kSensor, kRunStart };
   std::string vehicle_;
   std::string drive_;
+  bool drive_given_ = false;
   Source source_ = Source::kUndecided;
   std::int64_t start_micros_ = 0;  // UTC of the drive's start
   std::int64_t run_start_micros_ = 0;

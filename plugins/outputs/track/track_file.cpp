@@ -1,5 +1,6 @@
 #include "track_file.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -35,7 +36,10 @@ Status TrackFile::add(Timestamp t, const Vec2& position, const GeoOrigin& origin
     pending_t_ = t;
     pending_ = position;
   }
-  if (first || t - last_write_ >= from_seconds(options_.rewrite_every_s)) {
+  // Each rewrite costs the whole track; spacing them by the track's length as well (1 s per
+  // 1000 points) keeps a 2-hour drive's I/O linear instead of quadratic.
+  const double every_s = std::max(options_.rewrite_every_s, 1e-3 * static_cast<double>(lonlat_.size()));
+  if (first || t - last_write_ >= from_seconds(every_s)) {
     last_write_ = t;
     return write();
   }

@@ -15,7 +15,8 @@ namespace roadwork::outputs {
 
 struct TrackOptions {
   double min_spacing_m = 2.0;    // a point is kept once the vehicle moved this far
-  double rewrite_every_s = 5.0;  // sensor seconds between durable rewrites while driving
+  // Sensor seconds between durable rewrites while driving (at least 1 s per 1000 points).
+  double rewrite_every_s = 5.0;
 };
 
 class TrackFile {
