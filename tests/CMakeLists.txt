@@ -25,6 +25,24 @@ function(roadwork_add_test name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# clang++ that links -fsanitize=fuzzer (Debian: clang and libclang-rt-<version>-dev), for the
+# libFuzzer targets of tests/ibeo and tests/map; empty without one (only their corpus smoke tests
+# run then).
+set(ROADWORK_LIBFUZZER_CLANGXX "")
+find_program(_fuzz_clangxx NAMES clang++ clang++-19 clang++-18 clang++-17 clang++-16 clang++-15 clang++-14)
+if(_fuzz_clangxx)
+  set(_probe ${CMAKE_CURRENT_BINARY_DIR}/libfuzzer_probe.cpp)
+  file(WRITE ${_probe}
+       "#include <cstddef>\n#include <cstdint>\n"
+       "extern \"C\" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }\n")
+  execute_process(
+    COMMAND ${_fuzz_clangxx} -fsanitize=fuzzer,address,undefined ${_probe} -o ${CMAKE_CURRENT_BINARY_DIR}/libfuzzer_probe
+    RESULT_VARIABLE _probe_result OUTPUT_QUIET ERROR_QUIET)
+  if(_probe_result EQUAL 0)
+    set(ROADWORK_LIBFUZZER_CLANGXX ${_fuzz_clangxx})
+  endif()
+endif()
+
 file(GLOB _test_lists RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
 list(SORT _test_lists)
 foreach(_list ${_test_lists})

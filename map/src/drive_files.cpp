@@ -13,14 +13,19 @@ namespace {
 using Json = nlohmann::json;
 namespace fs = std::filesystem;
 
-Json read_json(const std::string& path) {
-  std::ifstream in(path);
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw MapError(path + ": cannot read the file");
   std::stringstream ss;
   ss << in.rdbuf();
+  return ss.str();
+}
+
+Json parse_json(const std::string& text, const std::string& path) {
   try {
-    return Json::parse(ss.str());
-  } catch (const Json::parse_error& e) {
+    return Json::parse(text);
+  } catch (const Json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e4639): found by fuzzing
     throw MapError(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
 }
@@ -75,8 +80,9 @@ std::optional<UtcMicros> drive_start(const Json& header, const DriveFileOptions&
   return t;
 }
 
-std::optional<Track> load_track(const std::string& path, const DriveReport& d, const DriveFileOptions& o) {
-  const Json j = read_json(path);
+std::optional<Track> parse_track(const std::string& text, const std::string& path, const DriveReport& d,
+                                 const DriveFileOptions& o) {
+  const Json j = parse_json(text, path);
   const Json header = object_or_empty(j, "roadwork");
   const auto start = drive_start(header, o, path);
   if (!start) throw MapError(path + ": no drive_start_utc; give the drive's start time");
@@ -109,7 +115,15 @@ DriveReport load_drive(const std::string& path_in, const DriveFileOptions& o) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) path = (fs::path(path) / "roadworks.geojson").string();
   if (!fs::exists(path, ec)) throw MapError(path + ": no such file");
-  const Json j = read_json(path);
+  const fs::path track_path = fs::path(path).parent_path() / "track.geojson";
+  std::optional<std::string> track_text;
+  if (fs::exists(track_path, ec)) track_text = read_text(track_path.string());
+  return parse_drive(read_text(path), path, track_text, track_path.string(), o);
+}
+
+DriveReport parse_drive(const std::string& text, const std::string& path, const std::optional<std::string>& track_text,
+                        const std::string& track_path, const DriveFileOptions& o) {
+  const Json j = parse_json(text, path);
   if (text_or(j, "type", "") != "FeatureCollection") throw MapError(path + ": not a GeoJSON FeatureCollection");
   const Json header = object_or_empty(j, "roadwork");
   if (text_or(header, "kind", "detected") != "detected")
@@ -169,15 +183,15 @@ DriveReport load_drive(const std::string& path_in, const DriveFileOptions& o) {
     const Json& objects = member(props, "objects", rwhere);
     for (int c = 0; c < kNumClasses; ++c)
       if (objects.contains(class_name(c))) {
-        if (!objects.at(class_name(c)).is_number_integer())
-          throw MapError(rwhere + ": objects." + class_name(c) + " is not an integer");
-        r.objects[c] = objects.at(class_name(c)).get<int>();
+        const Json& n = objects.at(class_name(c));
+        if (!n.is_number_integer() || n.get<double>() < 0 || n.get<double>() > 1e6)
+          throw MapError(rwhere + ": objects." + class_name(c) + " is not a count (an integer from 0 to 1000000)");
+        r.objects[c] = n.get<int>();
       }
     d.reports.push_back(std::move(r));
   }
 
-  const fs::path track_path = fs::path(path).parent_path() / "track.geojson";
-  if (fs::exists(track_path, ec)) d.track = load_track(track_path.string(), d, o);
+  if (track_text) d.track = parse_track(*track_text, track_path, d, o);
   if (d.track && d.track->points.size() < 2) d.track.reset();  // the car never moved
   return d;
 }

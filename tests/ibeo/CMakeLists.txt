@@ -31,22 +31,14 @@ set_target_properties(ibeo_fuzz_smoke PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJ
 add_test(NAME ibeo_fuzz_corpus_smoke COMMAND ibeo_fuzz_smoke ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus)
 set_tests_properties(ibeo_fuzz_corpus_smoke PROPERTIES LABELS fuzz TIMEOUT 60)
 
-# The real libFuzzer binary, when clang++ can link -fsanitize=fuzzer (Debian: clang and
-# libclang-rt-<version>-dev). Built by clang++ directly from the protocol sources, apart from the
-# project's compiler and flags; run for 15 s on a copy of the corpus, which libFuzzer grows.
-find_program(IBEO_FUZZ_CLANGXX NAMES clang++ clang++-19 clang++-18 clang++-17 clang++-16 clang++-15 clang++-14)
-set(IBEO_FUZZ_AVAILABLE OFF)
-if(IBEO_FUZZ_CLANGXX)
-  set(_probe ${CMAKE_CURRENT_BINARY_DIR}/libfuzzer_probe.cpp)
-  file(WRITE ${_probe}
-       "#include <cstddef>\n#include <cstdint>\n"
-       "extern \"C\" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }\n")
-  execute_process(
-    COMMAND ${IBEO_FUZZ_CLANGXX} -fsanitize=fuzzer,address,undefined ${_probe} -o ${CMAKE_CURRENT_BINARY_DIR}/libfuzzer_probe
-    RESULT_VARIABLE _probe_result OUTPUT_QUIET ERROR_QUIET)
-  if(_probe_result EQUAL 0)
-    set(IBEO_FUZZ_AVAILABLE ON)
-  endif()
+# The real libFuzzer binary, when clang++ can link -fsanitize=fuzzer (ROADWORK_LIBFUZZER_CLANGXX,
+# probed in tests/CMakeLists.txt). Built by clang++ directly from the protocol sources, apart from
+# the project's compiler and flags; run for 15 s on a copy of the corpus, which libFuzzer grows.
+set(IBEO_FUZZ_CLANGXX ${ROADWORK_LIBFUZZER_CLANGXX})
+if(ROADWORK_LIBFUZZER_CLANGXX)
+  set(IBEO_FUZZ_AVAILABLE ON)
+else()
+  set(IBEO_FUZZ_AVAILABLE OFF)
 endif()
 if(IBEO_FUZZ_AVAILABLE)
   message(STATUS "ibeo: libFuzzer target with ${IBEO_FUZZ_CLANGXX}")

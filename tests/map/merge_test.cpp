@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <roadwork_map/drive_files.h>
 #include <roadwork_map/merge.h>
 #include <roadwork_map/store.h>
 
@@ -237,6 +238,16 @@ TEST(Stores, ACorruptGeoPackageIsNamedAndNotWritten) {
     EXPECT_LT(what.size(), 300u) << "the cause, not GDAL's whole statement: " << what;
   }
   EXPECT_EQ(std::filesystem::file_size(dir.file("cut.gpkg")), 8192u);
+}
+
+// Findings of tests/map/drive_file_fuzz.cpp, kept (also in tests/map/fuzz_corpus/regression_*).
+TEST(DriveFiles, ANumberBeyondADoubleIsBadJsonNotACrash) {
+  try {
+    parse_drive(R"({"type":"FeatureCollection","features":[],"x":13.4e4639})", "up.geojson", std::nullopt, "");
+    FAIL() << "accepted";
+  } catch (const MapError& e) {
+    EXPECT_NE(std::string(e.what()).find("up.geojson: not valid JSON"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Stores, LocationsThatAreNoStoreAreNamed) {

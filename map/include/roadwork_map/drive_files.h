@@ -22,4 +22,10 @@ struct DriveFileOptions {
 // for a file in local metres (no lon/lat), or without absolute times and no drive_start.
 DriveReport load_drive(const std::string& path, const DriveFileOptions& options = {});
 
+// The same from the files' text (`path`, `track_path` name them in messages): what load_drive
+// reads, and what the fuzz target feeds.
+DriveReport parse_drive(const std::string& roadworks_text, const std::string& path,
+                        const std::optional<std::string>& track_text, const std::string& track_path,
+                        const DriveFileOptions& options = {});
+
 }  // namespace roadwork::map
