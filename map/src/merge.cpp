@@ -122,6 +122,39 @@ const Site* best_match(const std::vector<Site>& candidates, const Report& r, con
   return best;
 }
 
+// Whether track `t` passed site `s` within range after its last sighting without reporting it;
+// if so the pass is recorded and the site becomes gone (once per drive).
+bool check_pass(Store& store, const Site& s, const Track& t, const MergeOptions& o) {
+  if (s.outline.empty() || t.points.size() < 2) return false;
+  const MetricFrame frame(t.points.front());
+  const Polyline path = frame.to_metres(Ring(t.points.begin(), t.points.end()));
+  const Polyline outline = frame.to_metres(s.outline);
+  const bool all_in_range = std::all_of(outline.begin(), outline.end(), [&](const Vec2& p) {
+    return distance_to_polyline(p, path) <= o.pass_range_m;
+  });
+  if (!all_in_range) return false;
+  // When the car was closest to the site.
+  const Vec2 c = frame.to_metres(centroid(s.outline));
+  size_t best = 0;
+  for (size_t i = 1; i < path.size(); ++i)
+    if ((path[i] - c).squaredNorm() < (path[best] - c).squaredNorm()) best = i;
+  const UtcMicros when = t.times[best];
+  if (when <= s.last_seen) return false;  // a drive older than the last sighting says nothing
+  const auto history = store.observations(s.id);
+  if (std::any_of(history.begin(), history.end(),
+                  [&](const Observation& h) { return same_drive(h.report, t.vehicle, t.drive); }))
+    return false;  // this drive did report it
+  for (const Pass& p : store.passes(s.id))
+    if (p.vehicle == t.vehicle && p.drive == t.drive) return false;
+  store.insert_pass(Pass{s.id, t.vehicle, t.drive, when});
+  if (s.state == SiteState::kGone) return false;
+  Site g = s;
+  g.state = SiteState::kGone;
+  g.gone_since = when;
+  store.update_site(g);
+  return true;
+}
+
 }  // namespace
 
 std::string report_problem(const Report& r) {
@@ -164,6 +197,7 @@ IngestSummary ingest_drive(Store& store, const DriveReport& drive, const MergeOp
 
   WriteTransaction txn(store, expand(drive_area(drive), o.match_buffer_m + o.pass_range_m));
   std::set<std::int64_t> seen_by_drive;  // sites this drive reported
+  std::map<std::int64_t, Ring> sites_by_id;  // their outlines, to find them again
   for (const Report* rp : order) {
     const Report& r = *rp;
     ++sum.reports;
@@ -182,6 +216,7 @@ IngestSummary ingest_drive(Store& store, const DriveReport& drive, const MergeOp
       ++sum.new_sites;
       sum.site_ids.push_back(id);
       seen_by_drive.insert(id);
+      sites_by_id[id] = r.outline;
       continue;
     }
     Site s = *match;
@@ -211,8 +246,8 @@ IngestSummary ingest_drive(Store& store, const DriveReport& drive, const MergeOp
         take_current(&s, r);
         s.gone_since.reset();
         s.last_vehicle = r.vehicle;
-      } else if (!changed && s.state == SiteState::kNew && !before_gone) {
-        // An older drive that saw the same outline still confirms it.
+      } else if (!changed && !before_gone && (s.state == SiteState::kNew || s.state == SiteState::kChanged)) {
+        // An older drive that saw the current outline confirms it: two drives saw it.
         s.state = SiteState::kConfirmed;
         ++sum.confirmed;
       }
@@ -224,43 +259,34 @@ IngestSummary ingest_drive(Store& store, const DriveReport& drive, const MergeOp
     store.insert_observation(s.id, r);
     sum.site_ids.push_back(s.id);
     seen_by_drive.insert(s.id);
+    sites_by_id[s.id] = s.outline;
   }
 
   if (drive.track && drive.track->points.size() >= 2) {
     const Track& t = *drive.track;
-    const MetricFrame frame(t.points.front());
-    const Polyline path = frame.to_metres(Ring(t.points.begin(), t.points.end()));
-    for (const Site& s : store.sites_in(expand(bbox_of(t.points), o.pass_range_m))) {
-      if (seen_by_drive.count(s.id) || s.outline.empty()) continue;
-      const Polyline outline = frame.to_metres(s.outline);
-      const bool all_in_range = std::all_of(outline.begin(), outline.end(), [&](const Vec2& p) {
-        return distance_to_polyline(p, path) <= o.pass_range_m;
-      });
-      if (!all_in_range) continue;
-      // When the car was closest to the site.
-      const Vec2 c = frame.to_metres(centroid(s.outline));
-      size_t best = 0;
-      for (size_t i = 1; i < path.size(); ++i)
-        if ((path[i] - c).squaredNorm() < (path[best] - c).squaredNorm()) best = i;
-      const UtcMicros when = t.times[best];
-      if (when <= s.last_seen) continue;  // a drive older than the last sighting says nothing
-      const auto history = store.observations(s.id);
-      if (std::any_of(history.begin(), history.end(),
-                      [&](const Observation& h) { return same_drive(h.report, t.vehicle, t.drive); }))
-        continue;  // this drive did report it (ingested earlier)
-      bool passed_before = false;
-      for (const Pass& p : store.passes(s.id)) passed_before |= p.vehicle == t.vehicle && p.drive == t.drive;
-      if (passed_before) continue;
-      store.insert_pass(Pass{s.id, t.vehicle, t.drive, when});
-      if (s.state != SiteState::kGone) {
-        Site g = s;
-        g.state = SiteState::kGone;
-        g.gone_since = when;
-        store.update_site(g);
-        ++sum.gone;
+    for (const Site& s : store.sites_in(expand(bbox_of(t.points), o.pass_range_m)))
+      if (!seen_by_drive.count(s.id)) sum.gone += check_pass(store, s, t, o) ? 1 : 0;
+    store.put_track(t);
+  }
+  // Drives uploaded out of order: a track stored earlier, from after a sighting this drive just
+  // added, may have passed the site and seen nothing. The map comes out the same in any order.
+  if (!seen_by_drive.empty()) {
+    const auto stored = store.tracks();
+    for (const std::int64_t id : seen_by_drive) {
+      const auto now = store.sites_in(expand(bbox_of(sites_by_id.at(id)), 0.0));
+      for (const Site& s : now) {
+        if (s.id != id) continue;
+        for (const Track& t : stored) {
+          if (s.state == SiteState::kGone) break;
+          if ((t.vehicle == drive.vehicle && t.drive == drive.drive) || t.points.size() < 2) continue;
+          if (!expand(bbox_of(t.points), o.pass_range_m).intersects(bbox_of(s.outline))) continue;
+          if (check_pass(store, s, t, o)) {
+            ++sum.gone;
+            break;
+          }
+        }
       }
     }
-    store.put_track(t);
   }
   txn.commit();
   return sum;

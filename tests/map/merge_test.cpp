@@ -149,6 +149,23 @@ TEST_F(Merge, NamesThatAreNotUtf8AndTimesInTheFutureAreRefused) {
   EXPECT_THROW(drive("car-a", 1, {}, t), MapError);
 }
 
+TEST_F(Merge, TheMapIsTheSameWhicheverOrderTheDrivesArriveIn) {
+  // Day 3 (the closure seen at 80 m, the excavation gone) arrives first, then day 2, then day 1.
+  drive("car-c", 3, {report("car-c", "day3", 1, 100, 80, day(3))}, track("car-c", "day3", 0, 400, day(3)));
+  drive("car-b", 2, {report("car-b", "day2", 1, 100.3, 80, day(2)), report("car-b", "day2", 2, 300, 20, day(2))},
+        track("car-b", "day2", 0, 400, day(2)));
+  drive("car-a", 1, {report("car-a", "day1", 1, 100, 40, day(1)), report("car-a", "day1", 2, 300, 20, day(1))},
+        track("car-a", "day1", 0, 400, day(1)));
+  const auto sites = store_->all_sites();
+  ASSERT_EQ(sites.size(), 2u);
+  EXPECT_EQ(sites[0].state, SiteState::kConfirmed);
+  EXPECT_NEAR(sites[0].length_m, 80, 1e-9);
+  EXPECT_EQ(sites[0].drive_count, 3);
+  EXPECT_EQ(sites[1].state, SiteState::kGone);  // day 3's stored track passed it after day 2
+  ASSERT_TRUE(sites[1].gone_since.has_value());
+  EXPECT_GT(*sites[1].gone_since, day(3));
+}
+
 TEST_F(Merge, IngestingADriveTwiceAddsNothing) {
   const std::vector<Report> r = {report("car-a", "day1", 1, 100, 40, day(1))};
   drive("car-a", 1, r, track("car-a", "day1", 0, 200, day(1)));
