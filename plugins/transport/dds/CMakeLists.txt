@@ -17,6 +17,10 @@ file(GLOB_RECURSE _idls RELATIVE ${_idl_root} CONFIGURE_DEPENDS ${_idl_root}/*.i
 file(GLOB_RECURSE _idls_abs CONFIGURE_DEPENDS ${_idl_root}/*.idl)
 list(SORT _idls)
 set(_gen_sources)
+# One fastddsgen at a time: runs for IDLs of the same folder write the same files (the copies of
+# included types) and its preprocessing goes through temporary files, so two at once can read
+# each other's half-written output (seen as "mismatched input '<EOF>'" in a parallel build).
+set(_previous_outputs)
 foreach(_idl ${_idls})
   get_filename_component(_dir ${_idl} DIRECTORY)
   get_filename_component(_name ${_idl} NAME_WE)
@@ -28,9 +32,10 @@ foreach(_idl ${_idls})
     OUTPUT ${_files} ${_out}/${_name}.h ${_out}/${_name}PubSubTypes.h
     COMMAND ${CMAKE_COMMAND} -E make_directory ${_out}
     COMMAND ${FASTDDSGEN} -replace -I ${_idl_root} -d ${_out} ${_idl_root}/${_idl}
-    DEPENDS ${_idl_root}/${_idl}
+    DEPENDS ${_idl_root}/${_idl} ${_previous_outputs}
     COMMENT "fastddsgen ${_idl}"
     VERBATIM)
+  set(_previous_outputs ${_files})
   list(APPEND _gen_sources ${_files})
 endforeach()
 
