@@ -103,9 +103,7 @@ class MapOutput : public roadwork::Node {
     }
     if (track_.points.empty()) {
       ctx.log(roadwork::LogLevel::kWarning, clock_.vehicle() + ": no track (no odometry with a geo origin): gone sites not checked");
-      return refused_ > 0 ? Status::internal(clock_.vehicle() + ": " + std::to_string(refused_) +
-                                             " finished roadworks could not be stored (see the errors above)")
-                          : Status::ok();
+      return lost_reports();
     }
     rmap::DriveReport d;
     d.vehicle = clock_.vehicle();
@@ -120,14 +118,18 @@ class MapOutput : public roadwork::Node {
     } catch (const rmap::MapError& e) {
       return Status::internal(clock_.vehicle() + "'s track not stored: " + e.what());
     }
-    if (refused_ > 0)
-      return Status::internal(clock_.vehicle() + ": " + std::to_string(refused_) +
-                              " finished roadworks could not be stored (see the errors above)");
-    return Status::ok();
+    return lost_reports();
   }
 
  private:
   static constexpr double kDegenerateBufferM = 0.05;  // as output.geojson's default
+
+  // The run's outcome for the reports refuse() counted: ok when none was lost.
+  Status lost_reports() const {
+    if (refused_ == 0) return Status::ok();
+    return Status::internal(clock_.vehicle() + ": " + std::to_string(refused_) +
+                            " finished roadworks could not be stored (see the errors above)");
+  }
 
   void refuse(Context& ctx, const std::string& why) {
     ++refused_;
@@ -137,7 +139,10 @@ class MapOutput : public roadwork::Node {
   void add_pose(roadwork::Timestamp t, const roadwork::Vec2& p, const roadwork::GeoOrigin& origin) {
     if (!std::isfinite(p.x()) || !std::isfinite(p.y())) return;
     if (!last_ || (p - *last_).norm() >= spacing_m_) {
-      track_.points.push_back(roadwork::geo::LocalFrame(origin).to_lonlat(p));
+      // One local frame per origin, not one per pose (odometry comes at 50 Hz).
+      if (!frame_ || frame_->origin().latitude != origin.latitude || frame_->origin().longitude != origin.longitude)
+        frame_.emplace(origin);
+      track_.points.push_back(frame_->to_lonlat(p));
       track_.times.push_back(clock_.utc_micros(t));
       last_ = p;
     }
@@ -148,6 +153,7 @@ class MapOutput : public roadwork::Node {
   std::unique_ptr<rmap::Store> store_;
   rmap::Track track_;
   std::optional<roadwork::Vec2> last_;
+  std::optional<roadwork::geo::LocalFrame> frame_;
   double spacing_m_ = 2.0;
   int refused_ = 0;
 };

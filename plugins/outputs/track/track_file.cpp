@@ -19,14 +19,14 @@ Status TrackFile::add(Timestamp t, const Vec2& position, const GeoOrigin& origin
     return Status::invalid("odometry position is not finite", "ODOM");
   if (origin_ && (origin_->latitude != origin.latitude || origin_->longitude != origin.longitude))
     return Status::invalid("the geo origin changed during the drive; a track needs one local frame", "ORIGIN");
+  if (!frame_) frame_.emplace(origin);  // one local frame per drive (checked above)
   origin_ = origin;
   if (!times_s_.empty() && clock_.seconds_since_start(t) < times_s_.back())
     return Status::invalid("odometry time went backwards", "ODOM");
   const bool first = local_.empty();
   if (first || (position - local_.back()).norm() >= options_.min_spacing_m) {
     if (!first) length_m_ += (position - local_.back()).norm();
-    const geo::LocalFrame frame(origin);
-    const auto ll = frame.to_lonlat(position);
+    const auto ll = frame_->to_lonlat(position);
     local_.push_back(position);
     lonlat_.emplace_back(std::round(ll.lon * 1e9) / 1e9, std::round(ll.lat * 1e9) / 1e9);
     times_s_.push_back(std::round(clock_.seconds_since_start(t) * 1e3) / 1e3);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <roadwork/geo.h>
 #include <roadwork/messages.h>
 #include <roadwork/status.h>
 
@@ -38,6 +39,7 @@ class TrackFile {
   TrackOptions options_;
   DriveClock clock_;
   std::optional<GeoOrigin> origin_;
+  std::optional<geo::LocalFrame> frame_;  // of origin_, built once
   std::vector<Vec2> local_;
   std::vector<std::pair<double, double>> lonlat_;
   std::vector<double> times_s_;
